@@ -17,6 +17,7 @@ from fastbowl.errors import InputError
 # One entry per command module (add yours here).
 COMMAND_MODULES = (
     "simulate",
+    "inertia",
 )
 
 
