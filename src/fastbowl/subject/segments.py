@@ -90,8 +90,12 @@ def inertia_fragment(values_m: dict[str, float], options: InertiaOptions, source
     front = body.left if options.front_leg == "left" else body.right
     back = body.right if options.front_leg == "left" else body.left
     fat = options.body_fat_percent
-    scaled = (f"Yeadon (1990) model of {source} (Dempster densities), scaled by "
-              f"{mass:.2f} / {yeadon_mass:.2f} kg")
+    if options.mass_kg is None:
+        scaled = (f"Yeadon (1990) model of {source} (Dempster densities), NOT scaled: no measured "
+                  f"mass given, model mass {yeadon_mass:.2f} kg")
+    else:
+        scaled = (f"Yeadon (1990) model of {source} (Dempster densities), scaled by measured/model "
+                  f"mass {mass:.2f} / {yeadon_mass:.2f} kg")
     split_src = f"{scaled}; rigid element of Appendix 4 (body fat {fat:.2f}%, {options.body_fat_source})"
     wob_src = split_src.replace("rigid element", "wobbling element")
     segs: dict[str, dict] = {}
@@ -104,7 +108,9 @@ def inertia_fragment(values_m: dict[str, float], options: InertiaOptions, source
             sp = split_segment(parts[part], kind, fat)
             segs[f"{leg_name}_{part}"] = _plain(sp.rigid, split_src + f"; cylinder radius {sp.rigid_radius:.4f} m")
             k, c = THESIS_WOBBLING_SPRINGS[kind]
-            wob[f"{leg_name}_{part}"] = dict(_plain(sp.wobbling, wob_src), stiffness=k, damping=c)
+            w = _plain(sp.wobbling, wob_src)
+            del w["length"]  # the format gives limb wobbling masses no length of their own
+            wob[f"{leg_name}_{part}"] = dict(w, stiffness=k, damping=c)
     trunk = _scaled(body.torso["trunk"], ratio)
     head = _scaled(body.torso["head"], ratio)
     sp = split_segment(trunk, "trunk", fat)
@@ -112,7 +118,10 @@ def inertia_fragment(values_m: dict[str, float], options: InertiaOptions, source
     segs["trunk_head"] = _plain(th, split_src + "; rigid trunk (hip centre -> acromion) + head-neck "
                                 "(Appendix 5); length = hip centre -> top of head, com from the hip centre")
     k, c = THESIS_WOBBLING_SPRINGS["trunk"]
-    wob["trunk"] = dict(_plain(sp.wobbling, wob_src + "; com from the hip centre"), stiffness=k, damping=c)
+    w = _plain(sp.wobbling, wob_src + "; com from the hip centre; length = hip centre -> shoulder "
+               "joint centre level (yeadon Ls4L)")
+    w["length"] = _r(values_m["Ls4L"])
+    wob["trunk"] = dict(w, stiffness=k, damping=c)
     segs["front_upper_arm"] = _plain(_scaled(front_arm.arm["upper_arm"], ratio), scaled)
     segs["front_forearm_hand"] = _plain(_scaled(front_arm.arm["forearm_hand"], ratio),
                                         scaled + "; forearm + hand, elbow -> fingertips")
