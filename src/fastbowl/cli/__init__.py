@@ -18,6 +18,8 @@ from fastbowl.errors import InputError
 COMMAND_MODULES = (
     "simulate",
     "inertia",
+    "c3d_info",
+    "process",
 )
 
 

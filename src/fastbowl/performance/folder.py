@@ -1,0 +1,140 @@
+"""The performance folder: write it from :func:`pipeline.process_trial`, read it back.
+
+Format: docs/performance-format.md. Files: ``performance.json``, ``angles.csv`` /
+``angles.sto`` (smoothed), ``angles_raw.csv``, ``grf.csv`` / ``grf.sto``, ``markers.csv``.
+Times in the tables are seconds from front foot contact; angles rad; lengths m; forces N.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from fastbowl import __version__
+from fastbowl.io import atomic_output_dir, write_csv, write_json, write_sto
+from fastbowl.performance.angles import Q_NAMES
+from fastbowl.performance.labelmap import POINTS
+from fastbowl.performance.pipeline import SERIES
+
+FORMAT_VERSION = 1
+
+
+def summary(r: dict, bowler_name: str) -> dict:
+    """The performance.json document for a processed trial ``r``."""
+    t_ffc, t_br = r["t_ffc"], r["t_br"]
+    fp = r["trial"].point_rate
+    v_ball = r["v_ball"]
+    co = r["cutoffs"]
+    res_rad = {k: r["splines"][k].mean_residual for k in SERIES}
+    imp, imp_raw = r["impulse"], r["impulse_raw"]
+    change = 100.0 * (imp - imp_raw) / np.where(np.abs(imp_raw) > 0, np.abs(imp_raw), 1.0)
+    frame = r["frame"]
+    seg = slice(r["j_ffc"], int(round(t_br * r["trial"].analog_rate)) + 1)
+    peak = r["force_filtered"][seg]
+    return {
+        "format": "fastbowl-performance", "format_version": FORMAT_VERSION,
+        "fastbowl_version": __version__,
+        "source": {"c3d": r["trial"].path, "bowler": bowler_name, "points": r["used"],
+                   "gap_fills": r["fills"], "force_plate": r["plate"].index + 1,
+                   "force_plate_type": r["plate"].type, "force_sign_flipped": r["plate"].flipped},
+        "axes": {"model_x_in_lab": frame[0], "model_y_in_lab": frame[1], "model_z_in_lab": frame[2],
+                 "up_from": "--up" if r["up_given"] else f"force plate {r['plate'].index + 1} normal",
+                 "run_up_from": "--direction" if r["direction_given"] else "hip-centre displacement"},
+        "rates": {"point_hz": fp, "analog_hz": r["trial"].analog_rate},
+        "instants": {
+            "ffc_file_time_s": t_ffc, "ffc_frame": r["i_ffc"], "ffc_analog_sample": r["j_ffc"],
+            "release_time_s": t_br - t_ffc, "release_frame": r["k_br"],
+            "release_window_start_time_s": r["k_win"] / fp - t_ffc,
+            "release_window_start_frame": r["k_win"],
+            "ball_wrist_held_distance_m": r["held"],
+            "front_foot_off_time_s": None if r["j_off"] is None else r["j_off"] / r["trial"].analog_rate - t_ffc,
+        },
+        "contact_time_s": t_br - t_ffc,
+        "release_time_s": t_br - t_ffc,
+        "ball_release_velocity_mps": v_ball, "ball_release_speed_mps": float(np.hypot(*v_ball)),
+        "ball_release_fit_rms_m": r["ball_rms"],
+        "mass_kg": r["mass"],
+        "com_velocity_ffc_mps": r["v_com_ffc"], "com_velocity_release_mps": r["v_com_br"],
+        "impulse_Ns": imp, "net_impulse_Ns": r["net_impulse"],
+        "impulse_from_com_velocity_Ns": r["mass"] * (r["v_com_br"] - r["v_com_ffc"]),
+        "impulse_unfiltered_Ns": imp_raw, "impulse_filter_change_percent": change,
+        "peak_grf_N": [float(peak[:, 0].max(initial=0.0)), float(peak[:, 1].max(initial=0.0))],
+        "force_filter": {
+            "type": "Butterworth low-pass, 4th order forwards + backwards (8th order, zero lag)",
+            "horizontal": {"cutoff_hz": co["horizontal"].cutoff_hz,
+                           "signal_below_cutoff_percent": co["horizontal"].signal_below_percent,
+                           "cutoff_from_fallback": co["horizontal"].from_fallback},
+            "vertical": {"cutoff_hz": co["vertical"].cutoff_hz,
+                         "signal_below_cutoff_percent": co["vertical"].signal_below_percent,
+                         "cutoff_from_fallback": co["vertical"].from_fallback},
+        },
+        "spline": {"method": "quintic smoothing spline, error-variance smoothing (thesis 5.6.1)",
+                   "mean_residual_rad": res_rad,
+                   "mean_residual_deg": {k: float(np.degrees(v)) for k, v in res_rad.items()
+                                         if not k.endswith("_length")},
+                   "mean_residual_m": {k: v for k, v in res_rad.items() if k.endswith("_length")}},
+        "ffc": {"angles": r["ffc_angles"], "velocities": r["ffc_velocities"]},
+        "initial": {
+            "front_toe": r["toe_ffc"], "com_velocity": r["v_com_ffc"],
+            "trunk_angle": r["ffc_angles"]["trunk"],
+            "trunk_angular_velocity": r["ffc_velocities"]["trunk"],
+            "joints": {k: {"angle": r["q_ffc"][k], "velocity": r["qd_ffc"][k], "q": Q_NAMES[k]}
+                       for k in r["q_ffc"]},
+        },
+    }
+
+
+def write_folder(out: str, r: dict, bowler_name: str) -> Path:
+    """Write the performance folder for processed trial ``r`` all-or-nothing; return its path."""
+    t = r["t"] - r["t_ffc"]
+    fa = r["trial"].analog_rate
+    with atomic_output_dir(out) as tmp:
+        write_json(tmp / "performance.json", summary(r, bowler_name))
+        cols = ["time"] + list(SERIES)
+        smooth_tab = np.column_stack([t] + [r["splines"][k](r["t"]) for k in SERIES])
+        raw_tab = np.column_stack([t] + [r["series"][k] for k in SERIES])
+        write_csv(tmp / "angles.csv", cols, smooth_tab)
+        write_sto(tmp / "angles.sto", "fastbowl performance angles (smoothed; rad, m)", cols, smooth_tab)
+        write_csv(tmp / "angles_raw.csv", cols, raw_tab)
+        ta = np.arange(r["force"].shape[0]) / fa - r["t_ffc"]
+        gcols = ["time", "fx", "fy", "fx_raw", "fy_raw", "fz_raw"]
+        gtab = np.column_stack([ta, r["force_filtered"], r["force"]])
+        write_csv(tmp / "grf.csv", gcols, gtab)
+        write_sto(tmp / "grf.sto", "fastbowl performance ground reaction force (N)", gcols, gtab)
+        mcols = ["time"] + [f"{p}_{c}" for p in POINTS for c in "xyz"] + ["com_x", "com_y"]
+        mtab = np.column_stack([t] + [r["xyz"][p] for p in POINTS] + [r["com"]])
+        write_csv(tmp / "markers.csv", mcols, mtab)
+    return Path(out)
+
+
+def read_table(path: str | Path) -> dict[str, np.ndarray]:
+    """A CSV table of the folder as column name → (n,) array."""
+    with open(path, newline="") as fh:
+        header = next(csv.reader(fh))
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {h: data[:, i] for i, h in enumerate(header)}
+
+
+def read_folder(path: str | Path) -> dict:
+    """Read a performance folder: {"performance": dict, "angles": table, "grf": table, "markers": table}."""
+    from fastbowl.errors import InputError
+
+    p = Path(path)
+    if not (p / "performance.json").is_file():
+        raise InputError(str(p), "performance.json", "not a performance folder (no performance.json)")
+    perf = json.loads((p / "performance.json").read_text())
+    if perf.get("format") != "fastbowl-performance":
+        raise InputError(str(p / "performance.json"), "format", "not a fastbowl performance file")
+    if perf.get("format_version") != FORMAT_VERSION:
+        raise InputError(str(p / "performance.json"), "format_version",
+                         f"version {perf.get('format_version')} (this fastbowl reads {FORMAT_VERSION})")
+    out = {"performance": perf}
+    for name in ("angles", "grf", "markers"):
+        f = p / f"{name}.csv"
+        if not f.is_file():
+            raise InputError(str(p), f"{name}.csv", "missing")
+        out[name] = read_table(f)
+    return out

@@ -1,0 +1,190 @@
+"""``fastbowl process``: one C3D trial → a performance folder (docs/performance-format.md).
+
+Stages (each in its own module): read and validate the C3D → force plates → joint centres
+from the label map (gaps filled or refused) → model axes and sagittal projection → key
+instants → segment and joint angles → quintic smoothing splines → force filtering → COM →
+ball release velocity → initial conditions → write the folder all-or-nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fastbowl.errors import InputError
+from fastbowl.performance import angles as ang
+from fastbowl.performance.axes import fill_gaps, model_frame, parse_axis, to_model
+from fastbowl.performance.c3d_read import C3DTrial, read_c3d
+from fastbowl.performance.com import whole_body_com
+from fastbowl.performance.filters import butter_zero_lag, welch_cutoff
+from fastbowl.performance.forceplates import CONTACT_THRESHOLD_N, first_above, plate_forces
+from fastbowl.performance.instants import RELEASE_FIT_FRAMES, ball_release_frame, release_velocity
+from fastbowl.performance.labelmap import POINTS, load_map, resolve_points, sides
+from fastbowl.performance.splines import smooth
+
+SERIES = ang.JOINTS + ("trunk", "pelvis_orientation", "shoulder_orientation") + ang.LENGTHS
+
+
+@dataclass
+class Options:
+    """User choices for :func:`process_trial` (CLI flags of ``fastbowl process``)."""
+
+    markers: str | None = None  # label-map TOML
+    up: str | None = None  # lab axis, e.g. "+z"; default: the force plate normal
+    direction: str | None = None  # lab axis of the run-up; default: hip-centre displacement
+    plate: int | None = None  # 1-based force plate; default: the only one that is loaded
+    max_gap: int = 5  # longest marker gap (frames) filled by cubic interpolation
+    force_sign: str = "auto"
+    pseudo: str = "cubic4"  # spline pseudo data rule (splines.error_sigma)
+    extra: dict = field(default_factory=dict)
+
+
+def _choose_plate(trial: C3DTrial, plates, plate: int | None):
+    src = trial.path
+    if not plates:
+        raise InputError(src, "FORCE_PLATFORM", "no force plate in the file: fastbowl needs the front "
+                         "foot's ground reaction force")
+    if plate is not None:
+        if not 1 <= plate <= len(plates):
+            raise InputError(src, "--plate", f"plate {plate} does not exist (file has {len(plates)})")
+        return plates[plate - 1]
+    loaded = [p for p in plates if first_above(p.vertical) is not None]
+    if not loaded:
+        peaks = ", ".join(f"plate {p.index + 1}: {p.vertical.max():.1f} N" for p in plates)
+        raise InputError(src, "FORCE_PLATFORM", f"no force plate's vertical force ever exceeds "
+                         f"{CONTACT_THRESHOLD_N:.0f} N ({peaks}): no front foot contact")
+    if len(loaded) > 1:
+        raise InputError(src, "FORCE_PLATFORM", f"plates {[p.index + 1 for p in loaded]} are all "
+                         "loaded; say which one the front foot struck with --plate N")
+    return loaded[0]
+
+
+def _clean_markers(trial: C3DTrial) -> np.ndarray:
+    """Marker positions with invalid samples set to NaN: residual < 0, or exactly (0, 0, 0)."""
+    pts = trial.points.copy()
+    bad = (trial.residuals < 0) | np.all(pts == 0.0, axis=2)
+    pts[bad] = np.nan
+    return pts
+
+
+def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
+    """Process one trial; returns everything the performance folder holds (see folder.py)."""
+    opts = opts or Options()
+    trial = read_c3d(path)
+    src = trial.path
+    meta = bowler.get("meta", {})
+    side = sides(meta.get("front_leg", "left"), meta.get("bowling_arm", "right"))
+    fp, fa = trial.point_rate, trial.analog_rate
+    spf = trial.samples_per_frame
+
+    # --- force plate and front foot contact ---
+    plate = _choose_plate(trial, plate_forces(trial, opts.force_sign), opts.plate)
+    j_ffc = first_above(plate.vertical)
+    if j_ffc is None:
+        raise InputError(src, f"force plate {plate.index + 1}",
+                         f"vertical force never exceeds {CONTACT_THRESHOLD_N:.0f} N (peak "
+                         f"{plate.vertical.max():.1f} N): no front foot contact")
+    if j_ffc == 0:
+        raise InputError(src, f"force plate {plate.index + 1}", "vertical force is already above "
+                         f"{CONTACT_THRESHOLD_N:.0f} N at the first sample: the recording starts after contact")
+    t_ffc = j_ffc / fa
+    i_ffc = j_ffc // spf
+
+    # --- joint centres, gaps ---
+    label_map = load_map(opts.markers)
+    raw, used = resolve_points(trial.labels, _clean_markers(trial), label_map, side, src)
+    fills = []
+    for name in POINTS:
+        raw[name], f = fill_gaps(name, raw[name], opts.max_gap, src, used[name])
+        fills += f
+
+    # --- axes ---
+    up = parse_axis(opts.up, src, "--up") if opts.up else plate.normal_up
+    direction = parse_axis(opts.direction, src, "--direction") if opts.direction else None
+    hip_centre = 0.5 * (raw["front_hip"] + raw["back_hip"])
+    frame = model_frame(hip_centre, up, direction, src)
+    xyz = {k: to_model(v, frame) for k, v in raw.items()}
+    p2 = {k: v[:, :2] for k, v in xyz.items()}
+    force = to_model(plate.force, frame)  # (n_samples, 3): x run-up, y up, z mediolateral
+
+    n = trial.n_frames
+    t = np.arange(n) / fp  # file time of each frame (s)
+
+    # --- ball release ---
+    dist = np.linalg.norm(raw["ball"] - raw["bowling_wrist"], axis=1)
+    k_br, k_win, held = ball_release_frame(dist, i_ffc, src)
+    if k_br + RELEASE_FIT_FRAMES > n:
+        raise InputError(src, "ball marker", f"ball release at frame {k_br} leaves fewer than "
+                         f"{RELEASE_FIT_FRAMES} frames to fit the release velocity (file has {n})")
+    t_br = k_br / fp
+    g = float(bowler.get("gravity", {}).get("g", -9.81))
+    sl = slice(k_br, k_br + RELEASE_FIT_FRAMES)
+    v_ball, ball_rms = release_velocity(t[sl], p2["ball"][sl], g)
+
+    # --- angles and their splines ---
+    th = ang.segment_angles(p2)
+    series = {**ang.anatomical(th, i_ffc), **ang.trunk_and_massless(p2, th, i_ffc)}
+    splines = {k: smooth(t, series[k], impact_index=i_ffc, pseudo=opts.pseudo) for k in SERIES}
+
+    # --- forces ---
+    jw0 = max(0, j_ffc - int(0.05 * fa))
+    after = np.flatnonzero(plate.vertical[j_ffc:] < CONTACT_THRESHOLD_N)
+    j_off = j_ffc + int(after[0]) if after.size else None
+    jw1 = min(force.shape[0], (j_off if j_off is not None else force.shape[0]) + int(0.05 * fa))
+    cut = {}
+    filt = np.empty_like(force[:, :2])
+    for c, name in ((0, "horizontal"), (1, "vertical")):
+        co = welch_cutoff(force[jw0:jw1, c], fa, fallback_hz=80.0 if c == 0 else 66.0)
+        cut[name] = co
+        filt[:, c] = butter_zero_lag(force[:, c], fa, co.cutoff_hz)
+    ta = np.arange(force.shape[0]) / fa
+    j_br = int(round(t_br * fa))
+    seg = slice(j_ffc, j_br + 1)
+    imp = np.trapezoid(filt[seg], ta[seg], axis=0)
+    imp_raw = np.trapezoid(force[seg, :2], ta[seg], axis=0)
+
+    # --- centre of mass ---
+    com, mass = whole_body_com(p2, bowler)
+    com_spl = [smooth(t, com[:, c], impact_index=i_ffc, pseudo=opts.pseudo) for c in (0, 1)]
+    v_com_ffc = np.array([s(t_ffc, 1) for s in com_spl])
+    v_com_br = np.array([s(t_br, 1) for s in com_spl])
+    net = imp + np.array([0.0, mass * g * (t_br - t_ffc)])
+
+    # --- initial conditions at FFC (Autolev q-values, bowler-file [initial]) ---
+    a_ffc = {k: float(splines[k](t_ffc)) for k in SERIES}
+    w_ffc = {k: float(splines[k](t_ffc, 1)) for k in SERIES}
+    q, qd = _q_from_anatomical(a_ffc), _q_from_anatomical(w_ffc, velocity=True)
+    toe = np.array([np.interp(t_ffc, t, p2["front_toe"][:, c]) for c in (0, 1)])
+
+    return {
+        "trial": trial, "plate": plate, "frame": frame, "used": used, "fills": fills,
+        "t": t, "t_ffc": t_ffc, "i_ffc": i_ffc, "j_ffc": j_ffc, "t_br": t_br, "k_br": k_br,
+        "k_win": k_win, "held": held, "j_off": j_off, "dist": dist,
+        "series": series, "splines": splines, "xyz": xyz,
+        "force": force, "force_filtered": filt, "cutoffs": cut, "impulse": imp, "impulse_raw": imp_raw,
+        "net_impulse": net, "mass": mass, "g": g, "com": com, "com_splines": com_spl,
+        "v_com_ffc": v_com_ffc, "v_com_br": v_com_br, "v_ball": v_ball, "ball_rms": ball_rms,
+        "ffc_angles": a_ffc, "ffc_velocities": w_ffc, "q_ffc": q, "qd_ffc": qd, "toe_ffc": toe,
+        "direction_given": direction is not None, "up_given": opts.up is not None,
+    }
+
+
+def _q_from_anatomical(a: dict[str, float], velocity: bool = False) -> dict[str, float]:
+    """Autolev q-values (rad) of the nine torque-driven joints from anatomical angles at FFC.
+
+    Inverts conventions.md §5 (q24 = ADRF − ARE + π, q26 = AFSE − π − ASE, ...). With
+    ``velocity`` the constants drop out. Angles are wrapped into [−π, π).
+    """
+    pi = 0.0 if velocity else np.pi
+    are, ase = a["pelvis_orientation"], a["shoulder_orientation"]
+    q = {
+        "front_mtp": a["front_mtp"] - pi, "front_ankle": a["front_ankle"] - pi,
+        "front_knee": pi - a["front_knee"], "front_hip": a["front_hip"] - are + pi,
+        "back_hip": a["back_hip"] - are + pi, "front_shoulder": a["front_shoulder"] - pi - ase,
+        "bowling_wrist": pi - a["bowling_wrist"], "bowling_elbow": pi - a["bowling_elbow"],
+        "bowling_shoulder": a["bowling_shoulder"] - pi - ase,
+    }
+    if velocity:
+        return {k: float(v) for k, v in q.items()}
+    return {k: float((v + np.pi) % (2 * np.pi) - np.pi) for k, v in q.items()}
