@@ -62,3 +62,25 @@ def cc_velocity(A, theta, theta_cc, g, w_lo, w_hi):
     if f(w_hi) >= 0:
         return w_hi
     return brentq(f, w_lo, w_hi, xtol=1e-14, rtol=1e-15, maxiter=500)
+
+
+# ---- passive torques, from the published equations (degrees in, Nm out) -------------------------
+
+def re_ankle(pa, pk):
+    """Riener & Edrich (1999) ankle, + plantarflexing; pa plantarflexion, pk knee flexion (deg)."""
+    return math.exp(2.1016 - 0.0843 * pa - 0.0176 * pk) - math.exp(-7.9763 + 0.1949 * pa + 0.0008 * pk) - 1.792
+
+
+def re_knee(pa, pk, ph):
+    return (math.exp(1.800 - 0.0460 * pa - 0.0352 * pk + 0.0217 * ph)
+            - math.exp(-3.971 - 0.0004 * pa + 0.0495 * pk - 0.0128 * ph) - 4.820
+            + math.exp(2.220 - 0.150 * pk))
+
+
+def re_hip(pk, ph):
+    return math.exp(1.4655 - 0.0034 * pk - 0.0750 * ph) - math.exp(1.3403 - 0.0226 * pk + 0.0305 * ph) + 8.072
+
+
+def elbow(q28, q28_dot):
+    """Eq 6.17 as read (conventions.md section 10), on q28."""
+    return -193.0 * (q28 + 0.03) - 0.39 * q28_dot + 20.0 * math.exp(30.0 * (-q28 - 0.24))
