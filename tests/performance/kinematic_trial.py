@@ -19,17 +19,35 @@ def _u(theta):
     return np.column_stack([np.cos(theta), np.sin(theta)])
 
 
+#: Known trunk-angle functions (bowler-format Fourier form, omega 1.5/rad): the fake's pelvis and
+#: shoulder orientations and variable lengths ARE these functions of its trunk angle.
+TRUE_FUNCTIONS = {
+    "pelvis_orientation": (-0.05, [0.10, 0.02, 0.0], [0.30, 0.0, 0.01]),
+    "shoulder_orientation": (0.40, [-0.30, 0.05, 0.0], [-0.80, 0.03, 0.0]),
+    "pelvis_length": (0.15, [0.02, 0.0, 0.0], [0.03, 0.004, 0.0]),
+    "shoulder_length": (0.33, [0.03, 0.0, 0.002], [0.02, 0.0, 0.0]),
+    "trunk_head_length": (0.88, [0.02, 0.003, 0.0], [0.01, 0.0, 0.0]),
+    "hip_shoulder_length": (0.62, [0.015, 0.0, 0.0], [0.02, 0.002, 0.0]),
+}
+TRUE_OMEGA = 1.5
+
+
+def true_function(name: str, q3):
+    a0, a, b = TRUE_FUNCTIONS[name]
+    n = np.arange(1, 4)
+    arg = np.multiply.outer(np.asarray(q3), n * TRUE_OMEGA)
+    return a0 + np.cos(arg) @ np.asarray(a) + np.sin(arg) @ np.asarray(b)
+
+
 def kinematic_result(dt: float = 1 / 1500, release: float = 0.085, after: float = 0.05,
-                     g: float = -9.81) -> SimpleNamespace:
+                     g: float = -9.81, trunk_rate_deg: float = -300.0) -> SimpleNamespace:
     t = np.arange(0.0, release + after + 1e-12, dt)
 
     def path(q0, w0, acc=0.0, jerk=0.0):
         return q0 * DEG + w0 * DEG * t + 0.5 * acc * DEG * t ** 2 + jerk * DEG * t ** 3 / 6
 
     q = {
-        "q3": path(93.6, 228, -6000),
-        "ARE": path(-92.1, -150, -3000),
-        "ASE": path(91.8, 300, -20000),
+        "q3": path(93.6, trunk_rate_deg, -8000),
         "q21": path(0, 0, 4000, -80000), "q22": path(-33.5, 105, -2000),
         "q23": path(9.5, -193, 6000), "q24": path(51, 140, 2000),
         "q25": path(-242.4, -2.6, 3000), "q26": path(50.9, 521, -3000),
@@ -38,13 +56,15 @@ def kinematic_result(dt: float = 1 / 1500, release: float = 0.085, after: float 
         "AXM": path(17, 0, 2000), "AML": path(-25, 50, -1000), "ALK": path(40, 100, -3000),
         "AGF": path(60, -200, 1000),
     }
+    q["ARE"] = -np.pi / 2 + true_function("pelvis_orientation", q["q3"])
+    q["ASE"] = np.pi / 2 + true_function("shoulder_orientation", q["q3"])
     L = {"la": 0.073, "lb1": 0.142, "lb2": 0.212, "thF": 0.628, "lc": 0.492, "ld": 0.443,
          "lf": 0.353, "lg": 0.508, "lh": 0.358, "li": 0.297, "lj": 0.196, "lk": 0.462,
          "ll": 0.471, "lm1": 0.139, "lm2": 0.211, "lx": 0.071, "ball": 0.152}
-    lr = 0.20 - 0.6 * t
-    ls = 0.38 - 0.5 * t
-    lsr = 0.650 - 0.3 * t
-    le = 0.909 - 0.4 * t
+    lr = true_function("pelvis_length", q["q3"])
+    ls = true_function("shoulder_length", q["q3"])
+    lsr = true_function("hip_shoulder_length", q["q3"])
+    le = true_function("trunk_head_length", q["q3"])
 
     th = {"e": q["q3"]}
     th["r"] = th["e"] - q["ARE"]

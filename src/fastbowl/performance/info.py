@@ -46,4 +46,5 @@ def c3d_info(path: str, threshold: float = CONTACT_THRESHOLD_N) -> dict:
         "analog_labels": trial.analog_labels,
         "force_plates": {"count": len(plates), "types": types[: len(plates)], "plates": plate_info},
         "contact_threshold_N": threshold,
+        "warnings": trial.warnings,
     }
