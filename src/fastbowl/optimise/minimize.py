@@ -135,7 +135,9 @@ def minimize(
 
     def commit():
         if store is not None:
-            store.commit(state["nfev"], {**state, "optimiser": opt.get_state()})
+            status = {"nfev": state["nfev"], "best": state["best_f"], "message": state["message"] or "running",
+                      "success": state["success"], "elapsed_s": state["elapsed"]}
+            store.commit(state["nfev"], {**state, "optimiser": opt.get_state()}, status)
 
     msg = state["message"] or ""
     finished = msg.startswith(_DONE) or (msg.startswith("max_evaluations") and (budget is None or budget <= state["nfev"]))

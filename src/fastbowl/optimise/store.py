@@ -3,7 +3,8 @@
 Tables
 ------
 ``meta(key, value)``
-    ``format`` (store version), ``problem`` (JSON: method, seed, options, n, bounds), ``created``.
+    ``format`` (store version), ``problem`` (JSON: method, seed, options, n, bounds), ``created``,
+    ``status`` (JSON: nfev, best score, message — as of the last commit).
 ``evaluations(id, step, x, score, components)``
     every call of ``fun``: ``x`` a JSON list in parameter units, ``score`` (+inf = penalised),
     ``components`` JSON or NULL. ``id`` counts evaluations from 1 (= the running ``nfev``).
@@ -52,8 +53,9 @@ def _connect(path: Path) -> sqlite3.Connection:
 class RunStore:
     """An open run file. Use ``create`` for a new run, ``open`` to resume or read one."""
 
-    def __init__(self, path: Path, con: sqlite3.Connection):
+    def __init__(self, path: Path, con: sqlite3.Connection, readonly: bool = False):
         self.path = path
+        self.readonly = readonly
         self.con = con
         self._evals: list[tuple] = []
         self._steps: list[tuple] = []
@@ -91,7 +93,7 @@ class RunStore:
             raise InputError(str(path), None, f"not a readable fastbowl run file ({exc})") from None
         if meta.get("format") != FORMAT:
             raise InputError(str(path), "format", f"expected {FORMAT!r}, got {meta.get('format')!r}")
-        store = cls(path, con)
+        store = cls(path, con, readonly)
         try:
             store.problem = json.loads(meta["problem"])
         except (KeyError, ValueError) as exc:
@@ -106,8 +108,9 @@ class RunStore:
     def add_step(self, step: int, nfev: int, best: float, elapsed: float, summary: dict):
         self._steps.append((step, nfev, float(best), float(elapsed), json.dumps(summary, default=float)))
 
-    def commit(self, nfev: int, state: dict[str, Any]):
-        """Write the buffered evaluations and steps and the state in one transaction."""
+    def commit(self, nfev: int, state: dict[str, Any], status: dict[str, Any] | None = None):
+        """Write the buffered evaluations and steps, the state and a readable ``status`` (JSON in
+        ``meta``, for ``fastbowl history``) in one transaction."""
         blob = pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
         con = self.con
         con.execute("BEGIN IMMEDIATE")
@@ -115,6 +118,8 @@ class RunStore:
             con.executemany("INSERT INTO evaluations VALUES (?, ?, ?, ?, ?)", self._evals)
             con.executemany("INSERT INTO steps VALUES (?, ?, ?, ?, ?)", self._steps)
             con.execute("INSERT OR REPLACE INTO state VALUES (1, ?, ?)", (nfev, blob))
+            if status is not None:
+                con.execute("INSERT OR REPLACE INTO meta VALUES ('status', ?)", (json.dumps(status),))
             con.execute("COMMIT")
         except BaseException:
             con.execute("ROLLBACK")
@@ -136,6 +141,10 @@ class RunStore:
             raise InputError(str(self.path), "state", "inconsistent with the stored evaluations (corrupted)")
         return state
 
+    def status(self) -> dict[str, Any]:
+        row = self.con.execute("SELECT value FROM meta WHERE key = 'status'").fetchone()
+        return {} if row is None else json.loads(row[0])
+
     def steps(self) -> list[tuple]:
         return self.con.execute("SELECT step, nfev, best, elapsed_s, summary FROM steps ORDER BY step").fetchall()
 
@@ -148,6 +157,12 @@ class RunStore:
         return self.con.execute("SELECT count(*) FROM evaluations").fetchone()[0]
 
     def close(self):
+        if not self.readonly:
+            # Leave one self-contained file (no -wal/-shm beside it) once the writer is done.
+            try:
+                self.con.execute("PRAGMA journal_mode=DELETE")
+            except sqlite3.DatabaseError:
+                pass
         self.con.close()
 
 
