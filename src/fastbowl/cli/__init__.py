@@ -20,6 +20,7 @@ COMMAND_MODULES = (
     "inertia",
     "c3d_info",
     "process",
+    "fourier",
     "history",
 )
 

@@ -20,6 +20,10 @@ def run(args: argparse.Namespace) -> int:
     from fastbowl.io import _finite
     from fastbowl.performance.info import c3d_info
 
+    import sys
+
     info = c3d_info(args.file, threshold=args.threshold)
+    for w in info["warnings"]:
+        print(f"fastbowl: warning: {args.file}: {w}", file=sys.stderr)
     print(json.dumps(_finite(info), indent=2, allow_nan=False))
     return 0

@@ -35,6 +35,8 @@ def run(args: argparse.Namespace) -> int:
     opts = Options(markers=args.markers, up=args.up, direction=args.direction, plate=args.plate,
                    max_gap=args.max_gap, force_sign=args.force_sign)
     r = process_trial(args.trial, bowler.data, opts)
+    for w in r["trial"].warnings:
+        print(f"fastbowl: warning: {args.trial}: {w}", file=sys.stderr)
     for f in r["fills"]:
         print(f"fastbowl: note: {args.trial}: filled marker {f['label']} ({f['point']}) in frames "
               f"{f['first_frame']}-{f['last_frame']} by cubic interpolation", file=sys.stderr)

@@ -38,7 +38,7 @@ def summary(r: dict, bowler_name: str) -> dict:
         "format": "fastbowl-performance", "format_version": FORMAT_VERSION,
         "fastbowl_version": __version__,
         "source": {"c3d": r["trial"].path, "bowler": bowler_name, "points": r["used"],
-                   "gap_fills": r["fills"], "force_plate": r["plate"].index + 1,
+                   "gap_fills": r["fills"], "c3d_warnings": r["trial"].warnings, "force_plate": r["plate"].index + 1,
                    "force_plate_type": r["plate"].type, "force_sign_flipped": r["plate"].flipped},
         "axes": {"model_x_in_lab": frame[0], "model_y_in_lab": frame[1], "model_z_in_lab": frame[2],
                  "up_from": "--up" if r["up_given"] else f"force plate {r['plate'].index + 1} normal",
