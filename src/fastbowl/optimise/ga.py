@@ -40,7 +40,8 @@ DEFAULT_MAX_GENERATIONS = 200
 class GeneticAlgorithm(Optimiser):
     """Carroll-style GA; see the module docstring.
 
-    Options: ``population`` (None: max(20, 4 n); 5 for the micro-GA), ``p_cross`` = 0.5,
+    Options: ``population`` (None: 10 n, at least 20 and at most 200 — fastbowl's choice, tried on
+    the test functions; Carroll's binary-coding rule would ask for more; 5 for the micro-GA), ``p_cross`` = 0.5,
     ``p_jump`` (None: 1/population), ``p_creep`` (None: min(0.5, 15/population)),
     ``elitism`` = True, ``micro`` = False, ``max_generations`` (None: no limit, or 200 when
     ``minimize`` has no ``max_evaluations``), ``x0`` (a start point placed in the first
@@ -55,7 +56,7 @@ class GeneticAlgorithm(Optimiser):
         super().__init__(n, seed, options)
         o = self.options
         micro = bool(o["micro"])
-        pop = o["population"] if o["population"] is not None else (5 if micro else max(20, 4 * self.n))
+        pop = o["population"] if o["population"] is not None else (5 if micro else min(200, max(20, 10 * self.n)))
         if isinstance(pop, bool) or not isinstance(pop, (int, np.integer)) or pop < 2:
             raise InputError(SOURCE, "population", f"must be an integer >= 2, got {pop!r}")
         self.pop_size = int(pop)
