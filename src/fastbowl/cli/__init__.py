@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     "c3d_info",
     "process",
     "fourier",
+    "synth",
     "history",
 )
 
