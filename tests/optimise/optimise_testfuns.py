@@ -54,3 +54,17 @@ class Rastrigin:
     def __call__(self, x):
         z = np.asarray(x) - self.xopt
         return float(10.0 * z.size + np.sum(z**2 - 10.0 * np.cos(2.0 * np.pi * z)))
+
+
+class SlowSphere:
+    """A sphere that takes ``delay`` seconds per call (for kill and interrupt tests)."""
+
+    def __init__(self, delay: float = 0.0):
+        self.delay = delay
+
+    def __call__(self, x):
+        if self.delay:
+            import time
+
+            time.sleep(self.delay)
+        return float(np.sum((np.asarray(x) - 0.3) ** 2))

@@ -1,0 +1,103 @@
+"""Checkpoint and resume: a run killed with SIGKILL mid-way (or stopped with Ctrl-C) and resumed
+gives exactly the x, fun, nfev and history of an uninterrupted run — and the same evaluation
+table, row for row: no evaluation lost or repeated."""
+
+from __future__ import annotations
+
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fastbowl.optimise import minimize
+from optimise_testfuns import SlowSphere
+
+HERE = Path(__file__).resolve().parent
+BOUNDS = [(-1.0, 1.0)] * 3
+CASES = {
+    "sa": dict(method="sa", seed=11, max_evaluations=2400, n_t=3),
+    "ga": dict(method="ga", seed=12, max_evaluations=1200, population=20),
+    "cmaes": dict(method="cmaes", seed=13, max_evaluations=1200, cma_options={"tolfun": 0, "tolx": 0, "tolfunhist": 0}),
+}
+
+
+def _start(path: Path, case: dict, workers: int, delay: float) -> subprocess.Popen:
+    code = (
+        "import sys; sys.path.insert(0, %r)\n"
+        "from optimise_testfuns import SlowSphere\n"
+        "from fastbowl.optimise import minimize\n"
+        "minimize(SlowSphere(%r), %r, workers=%d, checkpoint=%r, **%r)\n"
+    ) % (str(HERE), delay, BOUNDS, workers, str(path), case)
+    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+
+
+def _committed_steps(path: Path) -> int:
+    try:
+        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=1.0)
+        try:
+            return con.execute("SELECT count(*) FROM steps").fetchone()[0]
+        finally:
+            con.close()
+    except sqlite3.Error:
+        return 0
+
+
+def _wait_for_steps(proc, path, steps, timeout=60.0):
+    t_end = time.monotonic() + timeout
+    while _committed_steps(path) < steps:
+        assert proc.poll() is None, proc.stderr.read().decode()
+        assert time.monotonic() < t_end, "the child run made no progress"
+        time.sleep(0.02)
+
+
+def _table(path):
+    con = sqlite3.connect(path)
+    try:
+        return con.execute("SELECT id, step, x, score FROM evaluations ORDER BY id").fetchall()
+    finally:
+        con.close()
+
+
+def _same(a, b):
+    assert np.array_equal(a.x, b.x) and a.fun == b.fun and a.nfev == b.nfev
+    assert a.history == b.history and a.history_nfev == b.history_nfev
+
+
+@pytest.mark.parametrize("method", sorted(CASES))
+def test_sigkill_then_resume_is_exact(tmp_path, method):
+    case = CASES[method]
+    ref_path = tmp_path / "reference.sqlite"
+    reference = minimize(SlowSphere(), BOUNDS, workers=1, checkpoint=ref_path, **case)
+
+    path = tmp_path / "killed.sqlite"
+    proc = _start(path, case, workers=1, delay=0.002)
+    _wait_for_steps(proc, path, 5)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(30)
+    assert proc.returncode == -signal.SIGKILL
+    committed = len(_table(path))
+    assert 0 < committed < reference.nfev  # killed mid-way
+
+    resumed = minimize(SlowSphere(), BOUNDS, workers=1, checkpoint=path, resume=True, **case)
+    _same(resumed, reference)
+    assert _table(path) == _table(ref_path)  # every evaluation once, in order
+
+
+def test_ctrl_c_stops_workers_and_leaves_a_resumable_run(tmp_path):
+    case = CASES["ga"]
+    path = tmp_path / "interrupted.sqlite"
+    proc = _start(path, case, workers=2, delay=0.003)
+    _wait_for_steps(proc, path, 4)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode != 0 and b"KeyboardInterrupt" in err
+    assert err.count(b"Traceback") == 1  # the parent's only: workers ignore SIGINT
+    resumed = minimize(SlowSphere(), BOUNDS, workers=1, checkpoint=path, resume=True, **case)
+    _same(resumed, minimize(SlowSphere(), BOUNDS, workers=1, **case))
+    assert os.path.getsize(path) > 0
