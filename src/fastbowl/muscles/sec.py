@@ -28,16 +28,20 @@ give the same root.
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
 from fastbowl.muscles.torque_surface import (
-    CC, EE, KSEC, T0, TC, TMAX, WC, WE, WHI, WLO, diff_activation, dt_omega,
-    d_diff_activation, t_omega, t_theta,
+    AZERO, AMIN, KSEC, M, PHI, PLO, T0, W1, WHI, WLO, YHI, YLO, diff_activation, omega_of_t_omega,
+    t_omega, t_theta,
 )
 
 #: Residual tolerance of the solve, relative to |k_SEC theta_SEC| + A T_theta T0.
 REL_TOL = 1e-12
 MAX_ITER = 200
+#: Residual (relative, as REL_TOL) below which one last unchecked Newton step finishes the solve.
+FINAL_STEP = 1e-7
 
 
 @njit(cache=True)
@@ -47,26 +51,15 @@ def _p(omega, p):
 
 
 @njit(cache=True)
-def _dp(omega, p):
-    return dt_omega(omega, p) * diff_activation(omega, p) + t_omega(omega, p) * d_diff_activation(omega, p)
-
-
-@njit(cache=True)
-def _guess(y, p, lo, hi):
-    """CC velocity (rad/s) at which T_omega a(0) = y, ignoring the sigmoid's variation."""
-    if y >= p[T0]:
-        if y >= p[TMAX]:
-            return lo
-        w = p[WE] - p[EE] / (y - p[TMAX])
+def _sigmoid(omega, p):
+    """(a(omega), da/domega) with one exp."""
+    x = (omega - p[W1]) / p[M]
+    if x >= 0.0:
+        s = 1.0 / (1.0 + math.exp(-x))
     else:
-        if y + p[TC] <= 0.0:
-            return hi
-        w = p[CC] / (y + p[TC]) - p[WC]
-    if w < lo:
-        return lo
-    if w > hi:
-        return hi
-    return w
+        e = math.exp(x)
+        s = e / (1.0 + e)
+    return p[AMIN] + (1.0 - p[AMIN]) * s, (1.0 - p[AMIN]) * s * (1.0 - s) / p[M]
 
 
 @njit(cache=True)
@@ -75,40 +68,50 @@ def solve_omega_cc(activation, theta, theta_cc, p):
 
     activation A (-), theta and theta_cc (rad), p a packed generator row. Returns the clamped
     bracket end when the target is not attainable (see module docstring).
+
+    The unknown is y = T_omega(omega_CC) (Nm), not omega: T_omega is a strictly decreasing
+    hyperbola with an analytic inverse, so f(y) = A T_theta y a(omega(y)) - k_SEC theta_SEC is
+    nearly linear in y (only the sigmoid bends it) and Newton converges in 2-4 steps from
+    y = target / (A T_theta a(0)), where in omega it crawls along the hyperbola. A bisection
+    bracket [T_omega(WHI), T_omega(WLO)] on y guards every step.
     """
     target = p[KSEC] * (theta - theta_cc)
     g = activation * t_theta(theta, p)
-    lo = p[WLO]
-    hi = p[WHI]
     if g == 0.0 and target == 0.0:
         return 0.0
-    f_lo = g * _p(lo, p) - target
-    if f_lo <= 0.0:
-        return lo
-    f_hi = g * _p(hi, p) - target
-    if f_hi >= 0.0:
-        return hi
-    tol = REL_TOL * (abs(target) + g * p[T0])
-    a0 = diff_activation(0.0, p)
-    w = _guess(target / (g * a0), p, lo, hi)
-    if w <= lo or w >= hi:
-        w = 0.5 * (lo + hi)
+    if g * p[PLO] - target <= 0.0:     # P = T_omega a at the bracket ends is packed (PLO, PHI)
+        return p[WLO]
+    if g * p[PHI] - target >= 0.0:
+        return p[WHI]
+    lo = p[YLO]                        # f(lo) < 0 < f(hi)
+    hi = p[YHI]
+    scale = abs(target) + g * p[T0]
+    tol = REL_TOL * scale
+    y = target / (g * p[AZERO])
+    if not (y > lo and y < hi):
+        y = 0.5 * (lo + hi)
+    w = 0.0
     for _ in range(MAX_ITER):
-        f = g * _p(w, p) - target
+        w, dw = omega_of_t_omega(y, p)
+        a, da = _sigmoid(w, p)
+        f = g * y * a - target
         if abs(f) <= tol:
             return w
-        # keep f(lo) > 0 > f(hi): f falls (mostly) with omega
-        if f > 0.0:
-            lo = w
+        if f < 0.0:
+            lo = y
         else:
-            hi = w
-        if hi - lo <= 1e-15 * (1.0 + abs(w)):
+            hi = y
+        if hi - lo <= 1e-15 * (abs(y) + p[T0]):
             return w
-        df = g * _dp(w, p)
-        wn = w - f / df if df < 0.0 else 0.5 * (lo + hi)
-        if not (wn > lo and wn < hi):
-            wn = 0.5 * (lo + hi)
-        w = wn
+        df = g * (a + y * da * dw)
+        yn = y - f / df if df > 0.0 else 0.5 * (lo + hi)
+        if not (yn > lo and yn < hi):
+            yn = 0.5 * (lo + hi)
+        elif abs(f) <= FINAL_STEP * scale and (y - p[T0]) * (yn - p[T0]) > 0.0:
+            # quadratic convergence: after a Newton step from |f| <= 1e-7 scale that does not
+            # cross the kink at omega = 0 (y = T0) the residual is ~1e-13 scale; skip re-checking
+            return omega_of_t_omega(yn, p)[0]
+        y = yn
     return w
 
 

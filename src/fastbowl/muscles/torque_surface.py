@@ -41,9 +41,15 @@ Packed generator row (float64[GEN_NCOL]); one row per generator, rows stacked in
     15  WE            omega_e                                (derived)       rad/s
     16  EE            E = -(Tmax - T0) omega_e               (derived)       Nm rad/s
     17  THOFF         offset of the own angle, see fastbowl.muscles.model    rad
+    18  PLO           T_omega(WLO) a(WLO)                    (derived)       Nm
+    19  PHI           T_omega(WHI) a(WHI)                    (derived)       Nm
+    20  YLO           T_omega(WHI)                           (derived)       Nm
+    21  YHI           T_omega(WLO)                           (derived)       Nm
+    22  AZERO         a(0)                                   (derived)       -
     ==  ============  =====================================================  ========
 
-Use :func:`pack_surface_row` to fill a row (it computes the derived columns).
+Use :func:`pack_surface_row` to fill a row (it computes the derived columns; edit a row only
+through it, or the derived columns go stale).
 """
 
 from __future__ import annotations
@@ -53,8 +59,9 @@ import math
 import numpy as np
 from numba import njit
 
-T0, TMAX, WMAX, WC, AMIN, M, W1, K2, THOPT, KSEC, KECC, WLO, WHI, TC, CC, WE, EE, THOFF = range(18)
-GEN_NCOL = 18
+(T0, TMAX, WMAX, WC, AMIN, M, W1, K2, THOPT, KSEC, KECC, WLO, WHI, TC, CC, WE, EE, THOFF, PLO,
+ PHI, YLO, YHI, AZERO) = range(23)
+GEN_NCOL = 23
 
 #: Eccentric/concentric slope ratio at omega = 0 (Huxley 1957, thesis section 6.2.1.3).
 K_ECC = 4.3
@@ -84,6 +91,11 @@ def pack_surface_row(T0_, omega_max, omega_c, a_min, m, omega_1, k2, theta_opt, 
     row[WE] = we
     row[EE] = -(Tmax - T0_) * we
     row[THOFF] = theta_offset
+    row[PLO] = t_omega(row[WLO], row) * diff_activation(row[WLO], row)
+    row[PHI] = t_omega(row[WHI], row) * diff_activation(row[WHI], row)
+    row[YLO] = t_omega(row[WHI], row)
+    row[YHI] = t_omega(row[WLO], row)
+    row[AZERO] = diff_activation(0.0, row)
     return row
 
 
@@ -148,3 +160,37 @@ def dt_mvc_domega(theta, omega, p):
     """dT_MVC/domega (Nm s/rad) at fixed theta; one-sided (concentric) at omega = 0."""
     return t_theta(theta, p) * (dt_omega(omega, p) * diff_activation(omega, p)
                                 + t_omega(omega, p) * d_diff_activation(omega, p))
+
+
+@njit(cache=True)
+def p_and_dp(omega, p):
+    """(P, dP/domega) with P(omega) = T_omega(omega) a(omega) (Nm, Nm s/rad): one exp, for the
+    Newton iteration of the SEC solve; the derivative is one-sided (concentric) at omega = 0."""
+    x = (omega - p[W1]) / p[M]
+    if x >= 0.0:
+        s = 1.0 / (1.0 + math.exp(-x))
+    else:
+        e = math.exp(x)
+        s = e / (1.0 + e)
+    a = p[AMIN] + (1.0 - p[AMIN]) * s
+    da = (1.0 - p[AMIN]) * s * (1.0 - s) / p[M]
+    if omega >= 0.0:
+        d = p[WC] + omega
+        tw = p[CC] / d - p[TC]
+        dtw = -p[CC] / (d * d)
+    else:
+        d = p[WE] - omega
+        tw = p[EE] / d + p[TMAX]
+        dtw = p[EE] / (d * d)
+    return tw * a, dtw * a + tw * da
+
+
+@njit(cache=True)
+def omega_of_t_omega(y, p):
+    """Inverse of T_omega: the CC velocity (rad/s) at which T_omega = y (Nm), -Tc < y < Tmax,
+    and d(omega)/dy (rad/s/Nm). T_omega is strictly decreasing, so the inverse is unique."""
+    if y <= p[T0]:
+        d = y + p[TC]
+        return p[CC] / d - p[WC], -p[CC] / (d * d)
+    d = y - p[TMAX]
+    return p[WE] - p[EE] / d, p[EE] / (d * d)

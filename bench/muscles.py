@@ -1,0 +1,62 @@
+"""Benchmark of the muscle kernels: median ns per joint_torques call (warm), printed as JSON.
+
+Runs the call in a compiled loop over a set of states along a plausible front-foot-contact
+trajectory (the thesis bowler's generators and Appendix 11 activations), so the timing is the
+kernel's, not Python's. Usage: python bench/muscles.py [--repeats 7] [--calls 20000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+
+import numpy as np
+from numba import njit
+
+from fastbowl.muscles.model import (
+    initial_cc_angles, joint_torques, load_thesis_torque_table, pack_torque_model,
+)
+
+
+@njit(cache=True)
+def _loop(ts, angs, angvels, ccs, gen, act, pas, tau, dcc):
+    s = 0.0
+    for k in range(ts.shape[0]):
+        joint_torques(ts[k], angs[k], angvels[k], ccs[k], gen, act, pas, tau, dcc)
+        s += tau[2] + dcc[0]
+    return s
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--calls", type=int, default=20000)
+    args = ap.parse_args()
+    gen, act, pas = pack_torque_model(load_thesis_torque_table())
+    d = math.pi / 180
+    ang0 = np.array([180, 146.5, 170.5, 138.9, 205.7, 322.7, 71.8, 181.63, 207.3, 180, 140, 150, 100]) * d
+    vel0 = np.array([0, 105, 193, -140, 0, 521, 239, 28.9, 0, 0, 0, 0, 0]) * d
+    cc0 = initial_cc_angles(ang0, vel0, gen, act)
+    rng = np.random.default_rng(1)
+    n = args.calls
+    ts = np.linspace(0.0, 0.15, n)
+    angs = ang0 + ts[:, None] * vel0 + rng.normal(0, 0.01, (n, 13))
+    angvels = vel0 + rng.normal(0, 0.5, (n, 13))
+    ccs = cc0 + ts[:, None] * vel0[[1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 8, 8]] * np.array([1, -1] * 6) \
+        + rng.normal(0, 0.01, (n, 12))
+    tau, dcc = np.zeros(9), np.zeros(12)
+    _loop(ts[:10], angs[:10], angvels[:10], ccs[:10], gen, act, pas, tau, dcc)  # compile / load
+    per_call = []
+    for _ in range(args.repeats):
+        t0 = time.perf_counter()
+        _loop(ts, angs, angvels, ccs, gen, act, pas, tau, dcc)
+        per_call.append((time.perf_counter() - t0) / n * 1e9)
+    print(json.dumps({"benchmark": "muscles.joint_torques", "calls_per_repeat": n,
+                      "repeats": args.repeats, "median_ns_per_call": float(np.median(per_call)),
+                      "min_ns_per_call": float(np.min(per_call))}))
+
+
+if __name__ == "__main__":
+    main()
