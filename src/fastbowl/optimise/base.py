@@ -24,6 +24,8 @@ class Optimiser:
 
     name = "base"
     defaults: dict[str, Any] = {}
+    #: whether batches usually hold several points (worth a pool of worker processes)
+    parallel = True
 
     def __init__(self, n: int, seed: int, options: dict[str, Any] | None = None):
         self.n = int(n)

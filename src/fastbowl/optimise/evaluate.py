@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Callable
 
@@ -116,11 +117,16 @@ class ProcessEvaluator:
 
         import cloudpickle
 
+        try:
+            payload = cloudpickle.dumps(self.fun)
+        except Exception as exc:  # e.g. a fun holding a lock or an open file
+            warnings.warn(f"fun cannot be sent to worker processes ({exc}); scoring in this process",
+                          RuntimeWarning, stacklevel=3)
+            self.workers = 1
+            return
         methods = multiprocessing.get_all_start_methods()
         ctx = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-        self._pool = ProcessPoolExecutor(
-            self.workers, mp_context=ctx, initializer=_init_worker, initargs=(cloudpickle.dumps(self.fun),)
-        )
+        self._pool = ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=_init_worker, initargs=(payload,))
 
     def __call__(self, X: np.ndarray) -> list[Score]:
         xs = list(X)
@@ -128,6 +134,8 @@ class ProcessEvaluator:
             return score_chunk(self.fun, xs)
         if self._pool is None:
             self._start()
+            if self._pool is None:
+                return score_chunk(self.fun, xs)
         # A few chunks per worker: fewer round trips for cheap functions, still balanced.
         size = max(1, math.ceil(len(xs) / (4 * self.workers)))
         chunks = [xs[i : i + size] for i in range(0, len(xs), size)]

@@ -70,7 +70,9 @@ def minimize(
     max_evaluations : int >= 1 or None
         Budget of calls of ``fun``, never exceeded; None leaves stopping to the method's rule.
     workers : int or None
-        Local processes scoring each batch; None: all cores; 1: this process only.
+        Local processes scoring each batch; None: all cores (but this process for serial SA,
+        ``parallel_trials=1``, whose batches are single points); 1: this process only. Results
+        do not depend on it.
     scheduler : str or None
         Address of a Dask distributed scheduler (``"tcp://host:port"``); overrides ``workers``.
     checkpoint : path or None
@@ -165,7 +167,9 @@ def minimize(
                 break
             x = problem.from_unit(u)
             if evaluator is None:
-                evaluator = make_evaluator(fun, workers, scheduler)
+                # workers=None means "all cores" only where batches are parallel (not serial SA).
+                w = workers if (workers is not None or opt.parallel) else 1
+                evaluator = make_evaluator(fun, w, scheduler)
             scored = evaluator(x)
             f = np.array([s for s, _ in scored], dtype=float)
             opt.tell(u, f)

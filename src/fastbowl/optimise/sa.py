@@ -121,6 +121,8 @@ class SimulatedAnnealing(Optimiser):
         self.n_s = int(o["n_s"])
         self.n_t = int(o["n_t"]) if o["n_t"] is not None else max(100, 5 * self.n)
         self.block = self.n_s * self.n  # trials between step adjustments
+        # Only the T0 sample is a batch in the serial chain: not worth starting worker processes.
+        self.parallel = int(o["parallel_trials"]) > 1
         # The key of every per-block random stream; drawn once so the seed fixes all of them.
         self.key = int(self.rng.integers(2**62))
         self.phase = "init"
