@@ -18,6 +18,7 @@ from fastbowl.errors import InputError
 COMMAND_MODULES = (
     "simulate",
     "inertia",
+    "fit_strength",
     "c3d_info",
     "process",
     "fourier",
