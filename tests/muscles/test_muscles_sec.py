@@ -13,15 +13,17 @@ import _muscle_reference as ref
 
 
 def test_solution_satisfies_torque_balance(packed, rng):
-    """Random states inside the attainable range: A T_MVC(theta, w) = k_SEC theta_SEC to 1e-9."""
+    """Random states inside the attainable range: A T_MVC(theta, w) = k_SEC theta_SEC to 1e-10
+    relative (the brief asks 1e-9), half of them near w = 0, where the kink and the sigmoid's
+    non-monotone bumps are."""
     gen = packed[0]
     n = 0
-    for _ in range(3000):
+    for _ in range(20000):
         i = rng.integers(12)
         p = gen[i]
         a = rng.uniform(0.01, 1.0)
         th = p[THOPT] + rng.uniform(-1.0, 1.0)
-        w_true = rng.uniform(p[WLO], p[WHI])
+        w_true = rng.uniform(p[WLO], p[WHI]) if rng.uniform() < 0.5 else rng.uniform(-1.0, 1.0)
         # a target the CC can meet, produced by a known velocity
         target = a * t_mvc(th, w_true, p)
         th_cc = th - target / p[KSEC]
@@ -30,9 +32,9 @@ def test_solution_satisfies_torque_balance(packed, rng):
         scale = abs(target) + a * t_theta(th, p) * p[T0]
         if scale == 0.0:
             continue
-        assert abs(resid) <= 1e-9 * scale, (GENERATORS[i], a, th, w_true, w, resid)
+        assert abs(resid) <= 1e-10 * scale, (GENERATORS[i], a, th, w_true, w, resid)
         n += 1
-    assert n > 2500
+    assert n > 15000
 
 
 def test_monotone_generator_recovers_the_velocity_and_matches_brent(thesis_table, packed, rng):

@@ -107,9 +107,11 @@ def solve_omega_cc(activation, theta, theta_cc, p):
         yn = y - f / df if df > 0.0 else 0.5 * (lo + hi)
         if not (yn > lo and yn < hi):
             yn = 0.5 * (lo + hi)
-        elif abs(f) <= FINAL_STEP * scale and (y - p[T0]) * (yn - p[T0]) > 0.0:
-            # quadratic convergence: after a Newton step from |f| <= 1e-7 scale that does not
-            # cross the kink at omega = 0 (y = T0) the residual is ~1e-13 scale; skip re-checking
+        elif (abs(f) <= FINAL_STEP * scale and df > 0.5 * g * a
+              and (y - p[T0]) * (yn - p[T0]) > 0.0):
+            # quadratic convergence: a Newton step from |f| <= 1e-7 scale, where the sigmoid
+            # bends f little (df near g a) and the step does not cross the kink at omega = 0
+            # (y = T0), leaves a residual ~1e-13 scale; skip re-checking it
             return omega_of_t_omega(yn, p)[0]
         y = yn
     return w
