@@ -91,3 +91,58 @@ def test_stiffness_scales_with_t_iso_and_not_with_uniform_scaling(arch):
     c = action_stiffness(same_ref, "knee_extension", 400.0, 1.78).k_sec_nm_rad
     d = action_stiffness(same_ref, "knee_extension", 400.0, 2.10).k_sec_nm_rad
     assert c == pytest.approx(d, rel=1e-12)
+
+
+def test_cli_with_thesis_t_iso_reproduces_table_6_4(tmp_path):
+    import json
+
+    from conftest import run_cli
+
+    out = tmp_path / "sec.json"
+    rc, stdout, stderr = run_cli(["sec-stiffness", "--height", "1.935", "--thesis-t-iso", "--out", out])
+    assert rc == 0, stderr
+    res = json.loads(out.read_text())["actions"]
+    for action, k in TABLE_6_4.items():
+        assert res[action]["k_sec_nm_rad"] == pytest.approx(k, rel=0.05)
+    assert sum(m["share"] for m in res["plantarflexion"]["muscles"]) == pytest.approx(1.0)
+
+
+def test_cli_t_iso_from_fit_json_and_given(tmp_path):
+    import json
+
+    from conftest import run_cli
+
+    fit = tmp_path / "fit.json"
+    fit.write_text(json.dumps({"T0": 430, "a_min": 0.76, "m": 0.26, "omega_1": -0.04}))
+    out = tmp_path / "sec.json"
+    rc, _, stderr = run_cli(["sec-stiffness", "--height", "1.935", "--actions", "knee_extension,dorsiflexion",
+                             "--fit", f"knee_extension={fit}", "--t-iso", "dorsiflexion=43.1", "--out", out])
+    assert rc == 0, stderr
+    res = json.loads(out.read_text())["actions"]
+    assert set(res) == {"knee_extension", "dorsiflexion"}
+    assert res["knee_extension"]["k_sec_nm_rad"] == pytest.approx(1008, rel=0.05)
+
+
+@pytest.mark.parametrize("argv,words", [
+    (["--height", "1.935", "--actions", "knee_extension"], "no peak isometric torque"),
+    (["--height", "19.35", "--thesis-t-iso"], "implausible"),
+    (["--height", "1.935", "--t-iso", "elbow_flexion=50", "--actions", "knee_extension"], "unknown action"),
+    (["--height", "1.935", "--t-iso", "knee_extension=-5", "--actions", "knee_extension"], "positive"),
+])
+def test_cli_bad_input(tmp_path, argv, words):
+    from conftest import run_cli
+
+    out = tmp_path / "sec.json"
+    rc, _, stderr = run_cli(["sec-stiffness", *argv, "--out", out])
+    assert rc == 2 and words in stderr and not out.exists()
+
+
+def test_bad_muscle_table_names_the_muscle(tmp_path):
+    from fastbowl.errors import InputError
+
+    bad = tmp_path / "m.toml"
+    bad.write_text('[regions.x]\n[[muscle]]\njoint_action = "a"\nname = "soleus"\nregion = "x"\n'
+                   'pennation_deg = 10\nbelly_length_mm = -3\nfibre_length_mm = 40\ntendon_length_mm = 200\n'
+                   'pcsa_mm2 = 100\nmoment_arm_mm = 50\n')
+    with pytest.raises(InputError, match="soleus.*belly_length_mm"):
+        load_architecture(bad)

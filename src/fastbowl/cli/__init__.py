@@ -19,6 +19,7 @@ COMMAND_MODULES = (
     "simulate",
     "inertia",
     "fit_strength",
+    "sec_stiffness",
     "c3d_info",
     "process",
     "fourier",
