@@ -20,6 +20,7 @@ COMMAND_MODULES = (
     "inertia",
     "fit_strength",
     "sec_stiffness",
+    "build_bowler",
     "c3d_info",
     "process",
     "fourier",
