@@ -44,7 +44,7 @@ def test_monotone_generator_recovers_the_velocity_and_matches_brent(thesis_table
     for _ in range(300):
         a = rng.uniform(0.05, 1.0)
         th = p[THOPT] + rng.uniform(-0.8, 0.8)
-        w_true = rng.uniform(-25.0, 25.0)
+        w_true = rng.uniform(0.999 * p[WLO], 0.999 * p[WHI])
         th_cc = th - a * t_mvc(th, w_true, p) / p[KSEC]
         w = solve_omega_cc(a, th, th_cc, p)
         assert w == pytest.approx(w_true, rel=1e-8, abs=1e-8)

@@ -5,7 +5,7 @@ Schema (SI units; docs/torque-model.md has the full description):
 - ``[torque.generators.<action>]`` for each of the 12 SEC generators (layout.GENERATORS):
   T0 (Nm), Tmax (Nm), omega_max, omega_c (rad/s), a_min (-), m, omega_1 (rad/s), k2 (1/rad^2),
   theta_opt (rad, in the generator's own angle), sec_stiffness (Nm/rad), source; optional
-  k_ecc (-, default 4.3), omega_cc_min / omega_cc_max (rad/s, default -/+ 2 omega_max),
+  k_ecc (-, default 4.3), omega_cc_min / omega_cc_max (rad/s, default -/+ omega_max),
   theta_offset (rad, default from fastbowl.muscles.model.GEN_OFFSET), stand_in, reasoning.
 - ``[torque.bowling_shoulder]``: max_torque (Nm, 71), source.
 - ``[torque.activations.<action>]`` for the 13 actions (layout.ACTIONS): a0, a1, ts1, tr1, a2, ts2,

@@ -11,7 +11,7 @@ Sign convention (one generator):
   (the thesis bisects; here a safeguarded Newton iteration inside a bisection bracket).
 
 Clamp. The attainable range of A T_MVC(theta, .) over the bracket [WLO, WHI] (packed columns,
-default [-2 omega_max, +2 omega_max]) is [A T_theta P(WHI), A T_theta P(WLO)] with
+default [-omega_max, +omega_max]) is [A T_theta P(WHI), A T_theta P(WLO)] with
 P = T_omega a; as the bracket widens it tends to (-A T_theta Tc, A T_theta a_min Tmax). A target
 above it (SEC stretched beyond what the CC can hold, e.g. A -> 0 with theta_SEC > 0) returns
 omega_CC = WLO, so the CC lengthens at the bounded rate |WLO| and the SEC unloads; a target

@@ -74,7 +74,7 @@ def pack_surface_row(T0_, omega_max, omega_c, a_min, m, omega_1, k2, theta_opt, 
     """One packed generator row (float64[GEN_NCOL]) from the nine parameters (SI units).
 
     ``omega_lo``/``omega_hi`` (rad/s) bound the CC velocity the SEC solve may return; defaults
-    -2 omega_max and +2 omega_max (see fastbowl.muscles.sec).
+    -omega_max and +omega_max (see fastbowl.muscles.sec).
     """
     if Tmax is None:
         Tmax = TMAX_OVER_T0 * T0_
@@ -82,8 +82,8 @@ def pack_surface_row(T0_, omega_max, omega_c, a_min, m, omega_1, k2, theta_opt, 
     row[T0], row[TMAX], row[WMAX], row[WC] = T0_, Tmax, omega_max, omega_c
     row[AMIN], row[M], row[W1], row[K2], row[THOPT] = a_min, m, omega_1, k2, theta_opt
     row[KSEC], row[KECC] = k_sec, k_ecc
-    row[WLO] = -2.0 * omega_max if omega_lo is None else omega_lo
-    row[WHI] = 2.0 * omega_max if omega_hi is None else omega_hi
+    row[WLO] = -omega_max if omega_lo is None else omega_lo
+    row[WHI] = omega_max if omega_hi is None else omega_hi
     tc = T0_ * omega_c / omega_max
     row[TC] = tc
     row[CC] = tc * (omega_max + omega_c)
