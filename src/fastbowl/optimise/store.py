@@ -28,6 +28,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from fastbowl.errors import InputError
 
 FORMAT = "fastbowl-optimise-1"
@@ -103,7 +105,7 @@ class RunStore:
     # -- writing ---------------------------------------------------------------------------------
     def add_evaluation(self, nfev: int, step: int, x, score: float, components: dict | None):
         comps = None if components is None else json.dumps(components, allow_nan=True)
-        self._evals.append((nfev, step, json.dumps([float(v) for v in x]), float(score), comps))
+        self._evals.append((nfev, step, json.dumps(np.asarray(x, dtype=float).tolist()), float(score), comps))
 
     def add_step(self, step: int, nfev: int, best: float, elapsed: float, summary: dict):
         self._steps.append((step, nfev, float(best), float(elapsed), json.dumps(summary, default=float)))
