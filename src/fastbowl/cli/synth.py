@@ -11,7 +11,9 @@ def register(subparsers) -> None:
                               description=__doc__ + " Lab axes and labels: docs/performance.md.")
     p.add_argument("--bowler", required=True, help="built-in bowler name or bowler TOML file")
     p.add_argument("--out", required=True, help="C3D file to write")
-    p.add_argument("--mode", choices=("torque", "angle"), default="torque", help="simulation mode (default torque)")
+    p.add_argument("--mode", choices=("torque", "angle"), default="angle",
+                   help="simulation mode (default angle: the built-in bowler's torque mode without a torque "
+                   "history does not release the ball)")
     p.add_argument("--noise-mm", type=float, default=0.0, help="marker noise SD per coordinate (mm)")
     p.add_argument("--force-noise-N", dest="force_noise_n", type=float, default=0.0,
                    help="force noise SD per force channel (N)")

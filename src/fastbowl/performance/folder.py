@@ -17,7 +17,7 @@ from fastbowl import __version__
 from fastbowl.io import atomic_output_dir, write_csv, write_json, write_sto
 from fastbowl.performance.angles import Q_NAMES
 from fastbowl.performance.labelmap import POINTS
-from fastbowl.performance.pipeline import SERIES
+from fastbowl.performance.pipeline import PREIMPACT_MAX_RMS_M, SERIES
 
 FORMAT_VERSION = 1
 
@@ -34,6 +34,10 @@ def summary(r: dict, bowler_name: str) -> dict:
     frame = r["frame"]
     seg = slice(r["j_ffc"], int(round(t_br * r["trial"].analog_rate)) + 1)
     peak = r["force_filtered"][seg]
+    in_flight = r["pre_rms"] is not None and r["pre_rms"] < PREIMPACT_MAX_RMS_M
+    v_init = r["v_com_pre"] if in_flight else r["v_com_ffc"]
+    v_from = ("ballistic fit of the frames before contact (the bowler was in flight)" if in_flight
+              else "derivative of the COM spline at contact")
     return {
         "format": "fastbowl-performance", "format_version": FORMAT_VERSION,
         "fastbowl_version": __version__,
@@ -58,6 +62,9 @@ def summary(r: dict, bowler_name: str) -> dict:
         "ball_release_fit_rms_m": r["ball_rms"],
         "mass_kg": r["mass"],
         "com_velocity_ffc_mps": r["v_com_ffc"], "com_velocity_release_mps": r["v_com_br"],
+        "com_velocity_ffc_preimpact_mps": r["v_com_pre"],
+        "com_preimpact_fit": {"frames": r["n_pre"], "rms_m": r["pre_rms"],
+                              "in_flight": bool(r["pre_rms"] is not None and r["pre_rms"] < PREIMPACT_MAX_RMS_M)},
         "impulse_Ns": imp, "net_impulse_Ns": r["net_impulse"],
         "impulse_from_com_velocity_Ns": r["mass"] * (r["v_com_br"] - r["v_com_ffc"]),
         "impulse_unfiltered_Ns": imp_raw, "impulse_filter_change_percent": change,
@@ -78,7 +85,7 @@ def summary(r: dict, bowler_name: str) -> dict:
                    "mean_residual_m": {k: v for k, v in res_rad.items() if k.endswith("_length")}},
         "ffc": {"angles": r["ffc_angles"], "velocities": r["ffc_velocities"]},
         "initial": {
-            "front_toe": r["toe_ffc"], "com_velocity": r["v_com_ffc"],
+            "front_toe": r["toe_ffc"], "com_velocity": v_init, "com_velocity_from": v_from,
             "trunk_angle": r["ffc_angles"]["trunk"],
             "trunk_angular_velocity": r["ffc_velocities"]["trunk"],
             "joints": {k: {"angle": r["q_ffc"][k], "velocity": r["qd_ffc"][k], "q": Q_NAMES[k]}

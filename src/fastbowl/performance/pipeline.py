@@ -150,6 +150,7 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
     v_com_ffc = np.array([s(t_ffc, 1) for s in com_spl])
     v_com_br = np.array([s(t_br, 1) for s in com_spl])
     net = imp + np.array([0.0, mass * g * (t_br - t_ffc)])
+    v_pre, pre_rms, n_pre = _preimpact_velocity(t, com, i_ffc, t_ffc, g)
 
     # --- initial conditions at FFC (Autolev q-values, bowler-file [initial]) ---
     a_ffc = {k: float(splines[k](t_ffc)) for k in SERIES}
@@ -164,10 +165,34 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
         "series": series, "splines": splines, "xyz": xyz,
         "force": force, "force_filtered": filt, "cutoffs": cut, "impulse": imp, "impulse_raw": imp_raw,
         "net_impulse": net, "mass": mass, "g": g, "com": com, "com_splines": com_spl,
-        "v_com_ffc": v_com_ffc, "v_com_br": v_com_br, "v_ball": v_ball, "ball_rms": ball_rms,
+        "v_com_ffc": v_com_ffc, "v_com_br": v_com_br, "v_com_pre": v_pre, "pre_rms": pre_rms,
+        "n_pre": n_pre, "v_ball": v_ball, "ball_rms": ball_rms,
         "ffc_angles": a_ffc, "ffc_velocities": w_ffc, "q_ffc": q, "qd_ffc": qd, "toe_ffc": toe,
         "direction_given": direction is not None, "up_given": opts.up is not None,
     }
+
+
+PREIMPACT_FRAMES = 10
+PREIMPACT_MAX_RMS_M = 0.002
+
+
+def _preimpact_velocity(t, com, i_ffc, t_ffc, g):
+    """COM velocity at contact from a ballistic fit of the frames just before it.
+
+    Fits x = x0 + vx τ, y = y0 + vy τ + g τ²/2 (τ = t − t_ffc) to up to 10 frames before the
+    contact frame. Only a bowler in flight moves so; the RMS residual (m) tells whether he was.
+    Returns (velocity (2,) or None, rms or None, frames used).
+    """
+    lo = max(0, i_ffc - PREIMPACT_FRAMES)
+    idx = np.arange(lo, i_ffc)
+    if idx.size < 5:
+        return None, None, int(idx.size)
+    tau = t[idx] - t_ffc
+    a = np.column_stack([np.ones_like(tau), tau])
+    cx, *_ = np.linalg.lstsq(a, com[idx, 0], rcond=None)
+    cy, *_ = np.linalg.lstsq(a, com[idx, 1] - 0.5 * g * tau ** 2, rcond=None)
+    r = np.concatenate([com[idx, 0] - a @ cx, com[idx, 1] - 0.5 * g * tau ** 2 - a @ cy])
+    return np.array([cx[1], cy[1]]), float(np.sqrt(np.mean(r ** 2))), int(idx.size)
 
 
 def _q_from_anatomical(a: dict[str, float], velocity: bool = False) -> dict[str, float]:
