@@ -190,3 +190,17 @@ def test_nan_rows_are_dropped_with_a_warning_naming_the_lines(tmp_path):
     assert rc == 0
     assert "dropped 2 row(s) with an empty or NaN cell (line 4, 11)" in stderr
     assert out.exists()
+
+
+@pytest.mark.parametrize("extra,words", [
+    (["--omega-max-max", "1.0"], "--omega-max-max"),
+    (["--theta-opt-bounds", "3", "2"], "LO must be below HI"),
+    (["--omega-max-min", "0.5"], "not above the fastest"),
+    (["--over-weight", "0"], "--over-weight"),
+])
+def test_bad_fit_options(tmp_path, extra, words):
+    data = _csv(tmp_path)
+    out = tmp_path / "fit.json"
+    rc, _, stderr = run_cli(["fit-strength", data, "--action", "knee_flexion", "--out", out,
+                             "--evaluations", 200, *extra])
+    assert rc == 2 and words in stderr and not out.exists()

@@ -20,8 +20,9 @@ def register(subparsers) -> None:
                    help="joint action, e.g. knee_extension (recorded in the messages; the bowler "
                         "file's generator names come from build-bowler)")
     p.add_argument("--out", required=True, metavar="FIT.json")
-    p.add_argument("--plot", nargs="?", const=True, default=None, metavar="PNG",
-                   help="also draw the surface over the data (default name: FIT.png)")
+    p.add_argument("--plot", action="store_true",
+                   help="also draw the surface over the data (like thesis Fig 6.6) to FIT.png")
+    p.add_argument("--plot-out", metavar="PNG", help="where --plot writes (default: FIT.json with .png)")
     p.add_argument("--seed", type=int, default=0, help="random seed (same seed -> same fit)")
     p.add_argument("--evaluations", type=int, default=None, metavar="N",
                    help="annealing budget (default 40000) plus up to 4000 for the local polish")
@@ -85,6 +86,11 @@ def run(args: argparse.Namespace) -> int:
                          f"{float(data.velocity.max()):.2f} rad/s")
     if w_lo is not None and w_lo >= args.omega_max_max:
         raise InputError("--omega-max-min", None, f"must be below --omega-max-max {args.omega_max_max}")
+    if w_lo is None and args.omega_max_max <= float(data.velocity.max()):
+        raise InputError("--omega-max-max", None, f"{args.omega_max_max} rad/s is not above the fastest "
+                         f"measured concentric velocity {float(data.velocity.max()):.2f} rad/s")
+    if args.theta_opt_bounds and not args.theta_opt_bounds[0] < args.theta_opt_bounds[1]:
+        raise InputError("--theta-opt-bounds", None, f"LO must be below HI, got {args.theta_opt_bounds}")
     if w_lo is None and args.action in TABLE_6_2_OMEGA_MAX_MIN:
         print(f"note: omega_max lower bound = fastest measured velocity {float(data.velocity.max()):.2f} "
               f"rad/s; the thesis used the unloaded peak (Table 6.2: {TABLE_6_2_OMEGA_MAX_MIN[args.action]} "
@@ -95,10 +101,10 @@ def run(args: argparse.Namespace) -> int:
                            max_evaluations=args.evaluations or DEFAULT_EVALUATIONS, workers=args.workers)
     fit = fit_torque_surface(data, settings)
     png = None
-    if args.plot is not None:
+    if args.plot or args.plot_out:
         from fastbowl.subject.plot_fit import render_fit_png
 
-        png_path = Path(args.out).with_suffix(".png") if args.plot is True else Path(args.plot)
+        png_path = Path(args.plot_out) if args.plot_out else Path(args.out).with_suffix(".png")
         png = render_fit_png(data, fit, args.action)
     text = json.dumps(fit.to_json(), indent=2) + "\n"
     if png is not None:
