@@ -2,7 +2,8 @@
 
 Runs the call in a compiled loop over a set of states along a plausible front-foot-contact
 trajectory (the thesis bowler's generators and Appendix 11 activations), so the timing is the
-kernel's, not Python's. Usage: python bench/muscles.py [--repeats 7] [--calls 20000]
+kernel's, not Python's. A calibration (ns per math.exp in a compiled loop) is printed beside it,
+because the shared machines are loaded unevenly. Usage: python bench/muscles.py [--repeats 7] [--calls 20000]
 """
 
 from __future__ import annotations
@@ -29,6 +30,25 @@ def _loop(ts, angs, angvels, ccs, gen, act, pas, tau, dcc):
     return s
 
 
+@njit(cache=True)
+def _exp_loop(n):
+    s = 0.0
+    for i in range(n):
+        s += math.exp(-1e-9 * i)
+    return s
+
+
+def _ns_per_exp(repeats: int) -> float:
+    """Calibration: ns per math.exp in a compiled loop on this machine, now (load varies)."""
+    _exp_loop(10)
+    best = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        _exp_loop(2_000_000)
+        best.append((time.perf_counter() - t0) / 2_000_000 * 1e9)
+    return float(np.median(best))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=7)
@@ -53,9 +73,13 @@ def main() -> None:
         t0 = time.perf_counter()
         _loop(ts, angs, angvels, ccs, gen, act, pas, tau, dcc)
         per_call.append((time.perf_counter() - t0) / n * 1e9)
+    exp_ns = _ns_per_exp(args.repeats)
+    med = float(np.median(per_call))
     print(json.dumps({"benchmark": "muscles.joint_torques", "calls_per_repeat": n,
-                      "repeats": args.repeats, "median_ns_per_call": float(np.median(per_call)),
-                      "min_ns_per_call": float(np.min(per_call))}))
+                      "repeats": args.repeats, "median_ns_per_call": med,
+                      "min_ns_per_call": float(np.min(per_call)),
+                      "calibration_ns_per_exp": exp_ns,
+                      "median_call_in_exp_units": med / exp_ns}))
 
 
 if __name__ == "__main__":

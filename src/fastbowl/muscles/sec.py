@@ -33,8 +33,8 @@ import math
 from numba import njit
 
 from fastbowl.muscles.torque_surface import (
-    AZERO, AMIN, KSEC, M, PHI, PLO, T0, W1, WHI, WLO, YHI, YLO, diff_activation, omega_of_t_omega,
-    t_omega, t_theta,
+    AMIN, AZERO, INVM, KSEC, PHI, PLO, T0, W1, WHI, WLO, YHI, YLO, diff_activation,
+    omega_of_t_omega, t_omega, t_theta,
 )
 
 #: Residual tolerance of the solve, relative to |k_SEC theta_SEC| + A T_theta T0.
@@ -52,14 +52,14 @@ def _p(omega, p):
 
 @njit(cache=True)
 def _sigmoid(omega, p):
-    """(a(omega), da/domega) with one exp."""
-    x = (omega - p[W1]) / p[M]
+    """(a(omega), da/domega) with one exp and one division."""
+    x = (omega - p[W1]) * p[INVM]
     if x >= 0.0:
         s = 1.0 / (1.0 + math.exp(-x))
     else:
         e = math.exp(x)
         s = e / (1.0 + e)
-    return p[AMIN] + (1.0 - p[AMIN]) * s, (1.0 - p[AMIN]) * s * (1.0 - s) / p[M]
+    return p[AMIN] + (1.0 - p[AMIN]) * s, (1.0 - p[AMIN]) * s * (1.0 - s) * p[INVM]
 
 
 @njit(cache=True)

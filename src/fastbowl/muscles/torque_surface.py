@@ -46,6 +46,7 @@ Packed generator row (float64[GEN_NCOL]); one row per generator, rows stacked in
     20  YLO           T_omega(WHI)                           (derived)       Nm
     21  YHI           T_omega(WLO)                           (derived)       Nm
     22  AZERO         a(0)                                   (derived)       -
+    23  INVM          1 / m                                  (derived)       s/rad
     ==  ============  =====================================================  ========
 
 Use :func:`pack_surface_row` to fill a row (it computes the derived columns; edit a row only
@@ -60,8 +61,8 @@ import numpy as np
 from numba import njit
 
 (T0, TMAX, WMAX, WC, AMIN, M, W1, K2, THOPT, KSEC, KECC, WLO, WHI, TC, CC, WE, EE, THOFF, PLO,
- PHI, YLO, YHI, AZERO) = range(23)
-GEN_NCOL = 23
+ PHI, YLO, YHI, AZERO, INVM) = range(24)
+GEN_NCOL = 24
 
 #: Eccentric/concentric slope ratio at omega = 0 (Huxley 1957, thesis section 6.2.1.3).
 K_ECC = 4.3
@@ -91,6 +92,7 @@ def pack_surface_row(T0_, omega_max, omega_c, a_min, m, omega_1, k2, theta_opt, 
     row[WE] = we
     row[EE] = -(Tmax - T0_) * we
     row[THOFF] = theta_offset
+    row[INVM] = 1.0 / m
     row[PLO] = t_omega(row[WLO], row) * diff_activation(row[WLO], row)
     row[PHI] = t_omega(row[WHI], row) * diff_activation(row[WHI], row)
     row[YLO] = t_omega(row[WHI], row)
@@ -190,7 +192,7 @@ def omega_of_t_omega(y, p):
     """Inverse of T_omega: the CC velocity (rad/s) at which T_omega = y (Nm), -Tc < y < Tmax,
     and d(omega)/dy (rad/s/Nm). T_omega is strictly decreasing, so the inverse is unique."""
     if y <= p[T0]:
-        d = y + p[TC]
-        return p[CC] / d - p[WC], -p[CC] / (d * d)
-    d = y - p[TMAX]
-    return p[WE] - p[EE] / d, p[EE] / (d * d)
+        r = 1.0 / (y + p[TC])
+        return p[CC] * r - p[WC], -p[CC] * r * r
+    r = 1.0 / (y - p[TMAX])
+    return p[WE] - p[EE] * r, p[EE] * r * r
