@@ -1,0 +1,336 @@
+"""Run a simulation of a bowler: set up the state, integrate (compiled), and observe the result.
+
+``simulate(bowler, mode)`` is what the CLI, the studies and the tests call. The integration runs
+entirely in compiled code; the observation of the output samples (points, forces, angles,
+energies) happens afterwards and does not count towards the integration time.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from fastbowl import __version__
+from fastbowl.bowler import JOINTS, Bowler, load_bowler
+from fastbowl.errors import InputError
+from fastbowl.model import Model, build_model
+from fastbowl.model import layout as L
+from fastbowl.simulate import integrator as I
+from fastbowl.simulate.kernel import (NQ, TRUNK, assemble, cholesky_solve, kinematics, new_work,
+                                      reduce_system)
+from fastbowl.simulate.tableaus import METHODS
+
+STATUS_TEXT = {I.RELEASED: "ok", I.NO_RELEASE: "ok", I.DIVERGED_NONFINITE: "diverged",
+               I.DIVERGED_STEP: "diverged", I.DIVERGED_STEPS: "diverged", I.DIVERGED_SOLVE: "diverged"}
+STATUS_REASON = {I.RELEASED: "ball released", I.NO_RELEASE: "reached max_time without release",
+                 I.DIVERGED_NONFINITE: "non-finite state", I.DIVERGED_STEP: "step size collapsed",
+                 I.DIVERGED_STEPS: "too many steps", I.DIVERGED_SOLVE: "mass matrix not positive definite"}
+
+#: anatomical angle of each joint from the full q (conventions.md section 5); hips and shoulders
+#: use the massless-segment orientation (w.fv) and are reduced to [0, 2 pi).
+_ANAT = {name: conv for name, conv in zip(JOINTS, [
+    (1.0, math.pi, None), (1.0, math.pi, None), (-1.0, math.pi, None),
+    (1.0, -math.pi, "ARE"), (1.0, -math.pi, "ARE"), (1.0, math.pi, "ASE"),
+    (-1.0, math.pi, None), (-1.0, math.pi, None), (1.0, math.pi, "ASE"),
+    (1.0, math.pi, None), (1.0, math.pi, None), (-1.0, math.pi, None), (-1.0, math.pi, None)])}
+
+
+@dataclass
+class SimulationResult:
+    """Time series and summary of one simulation. Arrays are indexed by output sample.
+
+    time (n,) s from the start (front foot contact); q, u (n, 33) full coordinates/speeds (SI,
+    rad); points / velocities: name -> (n, 2) m, m/s (x = run-up direction, y = up); grf:
+    "front_toe" ... "back_heel", "front_total", "back_total" -> (n, 2) N; joint_angles:
+    anatomical, rad (n,); joint_torques: generalised torque at each joint coordinate, Nm (n,)
+    (the driving torque for driven joints); energy: name -> (n,) J.
+    """
+
+    time: np.ndarray
+    q: np.ndarray
+    u: np.ndarray
+    points: dict[str, np.ndarray]
+    velocities: dict[str, np.ndarray]
+    grf: dict[str, np.ndarray]
+    joint_angles: dict[str, np.ndarray]
+    joint_torques: dict[str, np.ndarray]
+    energy: dict[str, np.ndarray]
+    angular_momentum: np.ndarray
+    release_time: float | None
+    summary: dict[str, Any]
+    model: Model = field(repr=False)
+    mode: str = "torque"
+    free: tuple[str, ...] = ()
+    driven: tuple[str, ...] = ()
+
+
+def _as_bowler(bowler) -> Bowler:
+    return bowler if isinstance(bowler, Bowler) else load_bowler(bowler)
+
+
+def initial_state(model: Model, sim: I.SimConfig, w) -> np.ndarray:
+    """State vector at t = 0 from the bowler's [initial] table (COM velocity solved for u1, u2)."""
+    b = model.bowler
+    ini = b["initial"]
+    joints = ini.get("joints", {})
+    nf = sim.free.shape[0]
+    y = np.zeros(I.n_states(sim))
+    q = np.zeros(NQ)
+    u = np.zeros(NQ)
+    q[0], q[1] = ini["front_toe"]
+    q[TRUNK] = ini["trunk_angle"]
+    u[TRUNK] = ini["trunk_angular_velocity"]
+    q[L.CI["ball_along"]] = model.kd.ball_q0
+    for c in sim.free[L.N_ALWAYS_FREE <= sim.free]:
+        name = L.COORDS[c]
+        if name not in joints:
+            raise InputError(b.path, f"initial.joints.{name}",
+                             "missing: this joint is free (torque-driven) and needs an initial angle")
+        q[c] = joints[name]["angle"]
+        u[c] = joints[name]["velocity"]
+    for a, c in enumerate(sim.free):
+        y[a] = q[c]
+        y[nf + a] = u[c]
+    # COM velocity with u1 = u2 = 0, then translate (every point moves with P1)
+    vcom = com_velocity(model, sim, w, 0.0, y)
+    vx, vy = ini["com_velocity"]
+    y[nf + 0] = vx - vcom[0]
+    y[nf + 1] = vy - vcom[1]
+    return y
+
+
+def com_velocity(model, sim, w, t, y):
+    I.set_state(model.kd, sim, w, t, y)
+    kinematics(model.kd, w)
+    kd = model.kd
+    v = (kd.body_mass[:, None] * w.vel[kd.body_point]).sum(axis=0) / kd.body_mass.sum()
+    return v
+
+
+def make_config(model: Model, mode: str, torques: np.ndarray | None, contact: bool,
+                release: bool = True) -> I.SimConfig:
+    driven = [L.CI[n] for n in model.driver_joints]
+    free = [c for c in range(NQ) if c not in driven]
+    if torques is None:
+        tau_t = np.zeros(1)
+        tau_v = np.zeros((1, 13))
+    else:
+        torques = np.asarray(torques, dtype=float)
+        tau_t = np.ascontiguousarray(torques[:, 0])
+        tau_v = np.ascontiguousarray(torques[:, 1:14])
+    rel = model.bowler["release"]
+    return I.SimConfig(np.array(free, np.int64), np.array(driven, np.int64), bool(contact),
+                       tau_t, tau_v, float(rel["shoulder_angle"]), bool(release), 0)
+
+
+def simulate(bowler, mode: str = "torque", *, method: str = "dopri5", rtol: float = 1e-7,
+             atol: float = 1e-8, output_dt: float = 1e-3, after_release_s: float = 0.0,
+             t_max: float | None = None, torques: np.ndarray | None = None, contact: bool = True,
+             release: bool = True, y0: np.ndarray | None = None, hmax: float = 1e-3,
+             max_steps: int = 2_000_000, observe: bool = True) -> SimulationResult:
+    """Simulate from front foot contact to ball release.
+
+    mode: "angle" (every joint driven by its history; reports the torques the motion needs) or
+    "torque" (the torque-driven joints free; torques from ``torques`` — rows of
+    [t, tau_1..tau_13], Nm in the q-positive sense, linearly interpolated — or zero).
+    """
+    b = _as_bowler(bowler)
+    if mode not in ("angle", "torque"):
+        raise InputError(None, "mode", f"unknown mode {mode!r} (angle or torque)")
+    if method not in METHODS:
+        raise InputError(None, "method", f"unknown integrator {method!r} ({', '.join(METHODS)})")
+    model = build_model(b, mode)
+    sim = make_config(model, mode, torques, contact, release)
+    tab = METHODS[method]()
+    w = new_work()
+    if y0 is None:
+        y0 = initial_state(model, sim, w)
+    t_max = float(b["release"]["max_time"] if t_max is None else t_max)
+    out_t = np.arange(0.0, t_max + 0.5 * output_dt, output_dt)
+    ny = y0.shape[0]
+    out_y = np.zeros((out_t.size, ny))
+    out_x0 = np.zeros((out_t.size, 6))
+    out_ball = np.zeros(out_t.size, np.bool_)
+    h0 = 1e-5 if tab.adaptive else min(hmax, 1e-4)
+    t0 = time.perf_counter()
+    status, t_end, n_out, n_rhs, n_steps, n_rej, t_rel, y_rel, bounces = I.integrate(
+        model.kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
+        max_steps, after_release_s)
+    wall = time.perf_counter() - t0
+    info = dict(status=int(status), t_end=float(t_end), n_rhs=int(n_rhs), n_steps=int(n_steps),
+                n_rejected=int(n_rej), t_release=None if math.isnan(t_rel) else float(t_rel),
+                y_release=y_rel, bounces=bounces.tolist(), wall=wall, method=method)
+    return _observe(model, sim, w, out_t[:n_out], out_y[:n_out], out_x0[:n_out], out_ball[:n_out],
+                    info, mode, y0, observe)
+
+
+def _sample(model, sim, w, t, y, x0, ball_on):
+    """Evaluate everything at one state; returns (udot_full, tau_driven) and leaves w filled."""
+    kd = model.kd
+    I.set_state(kd, sim, w, t, y)
+    kinematics(kd, w)
+    I._torques(sim, t, w.tau)
+    assemble(kd, w, x0, ball_on, sim.contact_on)
+    M = w.M.copy()
+    F = w.F.copy()
+    nf = sim.free.shape[0]
+    reduce_system(w, sim.free, nf, sim.driven, sim.driven.shape[0])
+    cholesky_solve(w.Mr, w.Fr, nf, w.x)
+    udot = w.adrv.copy()
+    udot[sim.free] = w.x[:nf]
+    for c in sim.driven:
+        udot[c] = w.adrv[c] + w.cdrv[c] * udot[TRUNK]
+    tau_d = M[sim.driven] @ udot - F[sim.driven]
+    return M, F, udot, tau_d
+
+
+def _observe(model, sim, w, times, ys, x0s, balls, info, mode, y0, full):
+    kd = model.kd
+    n = times.size
+    mass = kd.body_mass
+    M_tot = mass.sum()
+    q = np.zeros((n, NQ))
+    u = np.zeros((n, NQ))
+    pts = {name: np.zeros((n, 2)) for name, _ in L.PUBLIC_POINTS}
+    vel = {name: np.zeros((n, 2)) for name, _ in L.PUBLIC_POINTS}
+    pts["com"] = np.zeros((n, 2))
+    vel["com"] = np.zeros((n, 2))
+    grf = {f"{foot}_{pt}": np.zeros((n, 2)) for _, foot, pt in L.CONTACTS}
+    angles = {j: np.zeros(n) for j in JOINTS}
+    angles["trunk"] = np.zeros(n)
+    torques = {j: np.zeros(n) for j in JOINTS}
+    energy = {k: np.zeros(n) for k in ("kinetic", "gravity", "wobbling_springs", "ball_spring",
+                                       "contact_springs", "total")}
+    hmom = np.zeros(n)
+    driven_names = [L.COORDS[c] for c in sim.driven]
+    for i in range(n if full else 0):
+        Mf, Ff, udot, tau_d = _sample(model, sim, w, times[i], ys[i], x0s[i], bool(balls[i]))
+        q[i] = w.q
+        u[i] = w.u
+        for name, p in L.PUBLIC_POINTS:
+            pts[name][i] = w.pos[p]
+            vel[name][i] = w.vel[p]
+        bp = kd.body_point
+        pts["com"][i] = (mass[:, None] * w.pos[bp]).sum(0) / M_tot
+        vel["com"][i] = (mass[:, None] * w.vel[bp]).sum(0) / M_tot
+        for k, (_, foot, pt) in enumerate(L.CONTACTS):
+            grf[f"{foot}_{pt}"][i] = w.grf[k]
+        fvals = {"ARE": w.fv[L.FI["ARE"]], "ASE": w.fv[L.FI["ASE"]]}
+        for j in JOINTS:
+            s, c, f = _ANAT[j]
+            a = s * w.q[L.CI[j]] + c + (fvals[f] if f else 0.0)
+            angles[j][i] = a % (2 * math.pi) if f else a
+        angles["trunk"][i] = w.q[TRUNK]
+        for j in JOINTS:
+            torques[j][i] = w.tau[JOINTS.index(j)]
+        for a, c in enumerate(sim.driven):
+            torques[L.COORDS[c]][i] = tau_d[a]
+        ke = 0.5 * w.u @ Mf @ w.u
+        pe = -kd.gravity * (mass * w.pos[bp, 1]).sum()
+        ws = 0.0
+        for s_ in range(kd.spring_p.shape[0]):
+            r = w.pos[kd.spring_w[s_]] - w.pos[kd.spring_p[s_]]
+            ws += 0.25 * kd.spring_k[s_] * (r @ r) ** 2
+        bs = 0.0
+        if balls[i]:
+            bs = 0.5 * kd.ball_k * ((w.q[L.CI["ball_along"]] - kd.ball_q0) ** 2 + w.q[L.CI["ball_perp"]] ** 2)
+        cs = 0.0
+        if sim.contact_on:
+            for k in range(6):
+                pen = kd.contact_par[k, 0] - w.pos[kd.contact_pt[k], 1]
+                if pen > 0:
+                    cs += 0.5 * kd.contact_par[k, 1] * pen * pen
+        energy["kinetic"][i] = ke
+        energy["gravity"][i] = pe
+        energy["wobbling_springs"][i] = ws
+        energy["ball_spring"][i] = bs
+        energy["contact_springs"][i] = cs
+        energy["total"][i] = ke + pe + ws + bs + cs
+        # angular momentum about the whole-body COM (z component)
+        rc = pts["com"][i]
+        vc = vel["com"][i]
+        h = 0.0
+        for bidx in range(mass.shape[0]):
+            p = bp[bidx]
+            dx, dy = w.pos[p] - rc
+            dvx, dvy = w.vel[p] - vc
+            h += mass[bidx] * (dx * dvy - dy * dvx)
+            ka = kd.body_angle[bidx]
+            if ka >= 0:
+                h += kd.body_inertia[bidx] * w.thd[ka]
+        hmom[i] = h
+    grf["front_total"] = grf["front_toe"] + grf["front_mtp"] + grf["front_heel"]
+    grf["back_total"] = grf["back_toe"] + grf["back_mtp"] + grf["back_heel"]
+
+    summary = _summary(model, sim, w, info, times, ys, y0, vel, grf, mode)
+    return SimulationResult(
+        time=times, q=q, u=u, points=pts, velocities=vel, grf=grf, joint_angles=angles,
+        joint_torques=torques, energy=energy, angular_momentum=hmom,
+        release_time=info["t_release"], summary=summary, model=model, mode=mode,
+        free=tuple(L.COORDS[c] for c in sim.free), driven=tuple(driven_names))
+
+
+def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode):
+    kd = model.kd
+    nf = sim.free.shape[0]
+    mass = kd.body_mass
+    M_tot = mass.sum()
+    status = info["status"]
+    released = info["t_release"] is not None
+    t_end = info["t_release"] if released else info["t_end"]
+    y_end = info["y_release"] if released else (ys[-1] if len(ys) else y0)
+    # state at release (or at the end): COM and ball velocity, impulse (quadrature states)
+    x0 = np.full(6, np.nan)
+    _sample(model, sim, w, 0.0, y0, x0, True)
+    v_ffc = (mass[:, None] * w.vel[kd.body_point]).sum(0) / M_tot
+    ok = bool(np.all(np.isfinite(y_end)))
+    if ok:
+        _sample(model, sim, w, t_end, y_end, x0, True)
+        v_end = (mass[:, None] * w.vel[kd.body_point]).sum(0) / M_tot
+        v_ball = w.vel[kd.ball_pt].copy()
+    else:
+        v_end = np.full(2, np.nan)
+        v_ball = np.full(2, np.nan)
+    imp_front = y_end[2 * nf: 2 * nf + 2] - y0[2 * nf: 2 * nf + 2]
+    imp_back = y_end[2 * nf + 2: 2 * nf + 4] - y0[2 * nf + 2: 2 * nf + 4]
+    net = imp_front + imp_back + np.array([0.0, M_tot * kd.gravity * t_end])
+    if len(times):
+        upto = times <= t_end + 1e-12
+        ft = grf["front_total"][upto]
+        peak = [float(ft[:, 0].max(initial=0.0)) if abs(ft[:, 0].max(initial=0.0)) >= abs(ft[:, 0].min(initial=0.0)) else float(ft[:, 0].min(initial=0.0)),
+                float(ft[:, 1].max(initial=0.0))]
+    else:
+        peak = [float("nan"), float("nan")]
+    speed = float(np.hypot(*v_ball)) if released else None
+    return {
+        "fastbowl_version": __version__,
+        "bowler": model.name,
+        "mode": mode,
+        "status": STATUS_TEXT[status],
+        "status_reason": STATUS_REASON[status],
+        "diverged_at_s": None if STATUS_TEXT[status] == "ok" else info["t_end"],
+        "released": released,
+        "ball_release_speed_mps": speed,
+        "ball_release_velocity_mps": v_ball.tolist() if released else None,
+        "release_time_s": info["t_release"],
+        "end_time_s": info["t_end"],
+        "com_velocity_ffc_mps": v_ffc.tolist(),
+        "com_velocity_release_mps": v_end.tolist() if released else None,
+        "com_velocity_end_mps": v_end.tolist(),
+        "impulse_Ns": imp_front.tolist(),
+        "back_foot_impulse_Ns": imp_back.tolist(),
+        "net_impulse_Ns": net.tolist(),
+        "peak_grf_N": peak,
+        "penalties": {},
+        "foot_bounces": int(sum(info["bounces"][:3])),
+        "rhs_evaluations": info["n_rhs"],
+        "steps": info["n_steps"],
+        "rejected_steps": info["n_rejected"],
+        "integrator": info["method"],
+        "wall_time_s": info["wall"],
+        "total_mass_kg": float(M_tot),
+    }

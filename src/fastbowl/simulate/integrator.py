@@ -1,0 +1,391 @@
+"""Right-hand side and variable-step embedded Runge-Kutta integration, all compiled.
+
+State vector y = [q_free (nf), u_free (nf), impulse (4: front x, y, back x, y), extra (ne)]:
+the free generalised coordinates and speeds, the ground-reaction impulse integrated as
+quadrature states (so the impulse is exact to the integration tolerance), and room for further
+states (the torque generators' contractile-component angles).
+
+Discrete state carried between steps (never inside a step): each contact point's touchdown x
+(NaN until it touches down; reset at take-off) and whether the hand-ball springs are on. Ball
+release is an event: the anatomical bowling-shoulder angle reaching the release angle, located by
+bisection on a cubic Hermite interpolant and then stepped to exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from fastbowl.model import layout as L
+from fastbowl.simulate.kernel import (TRUNK, assemble, cholesky_solve, fill_driven, kinematics,
+                                      reduce_system, trunk_functions)
+
+Q_BOWLING_SHOULDER = L.CI["bowling_shoulder"]
+F_ASE = L.FI["ASE"]
+N_IMPULSE = 4
+
+# status codes returned by integrate()
+RELEASED = 0
+NO_RELEASE = 1      # reached t_max without releasing the ball
+DIVERGED_NONFINITE = 2
+DIVERGED_STEP = 3   # step size collapsed
+DIVERGED_STEPS = 4  # too many steps
+DIVERGED_SOLVE = 5  # mass matrix not positive definite
+
+
+class SimConfig(NamedTuple):
+    free: np.ndarray       # int64[nf] full-coordinate indices of the free coordinates
+    driven: np.ndarray     # int64[nd] full-coordinate indices of the driven joints
+    contact_on: bool
+    tau_t: np.ndarray      # float64[nt] times of the joint-torque table (s)
+    tau_v: np.ndarray      # float64[nt, 13] joint torques (Nm, q-positive) linearly interpolated
+    release_angle: float   # rad, anatomical bowling-shoulder angle at release
+    release_on: bool       # look for the release event
+    n_extra: int           # extra states after the impulses (0 here)
+
+
+class Tableau(NamedTuple):
+    a: np.ndarray   # [s, s]
+    b: np.ndarray   # [s] solution weights
+    e: np.ndarray   # [s] error weights (b - b_hat); all zero for a fixed-step method
+    c: np.ndarray   # [s]
+    order: int      # order used in the step-size exponent (the lower of the pair)
+    fsal: bool
+    adaptive: bool
+
+
+def n_states(sim: SimConfig) -> int:
+    return 2 * sim.free.shape[0] + N_IMPULSE + sim.n_extra
+
+
+@njit(cache=True, inline="always")
+def _torques(sim, t, tau):
+    nt = sim.tau_t.shape[0]
+    if nt == 1 or t <= sim.tau_t[0]:
+        for j in range(13):
+            tau[j] = sim.tau_v[0, j]
+        return
+    if t >= sim.tau_t[nt - 1]:
+        for j in range(13):
+            tau[j] = sim.tau_v[nt - 1, j]
+        return
+    lo = 0
+    hi = nt - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if sim.tau_t[mid] <= t:
+            lo = mid
+        else:
+            hi = mid
+    f = (t - sim.tau_t[lo]) / (sim.tau_t[hi] - sim.tau_t[lo])
+    for j in range(13):
+        tau[j] = (1.0 - f) * sim.tau_v[lo, j] + f * sim.tau_v[hi, j]
+
+
+@njit(cache=True, inline="always")
+def set_state(kd, sim, w, t, y):
+    """Full q, u from the state vector and the drivers; trunk functions evaluated."""
+    nf = sim.free.shape[0]
+    for a in range(nf):
+        c = sim.free[a]
+        w.q[c] = y[a]
+        w.u[c] = y[nf + a]
+    trunk_functions(kd, w.q[TRUNK], w.fv, w.fd, w.fdd)
+    fill_driven(kd, t, sim.driven, sim.driven.shape[0], w)
+
+
+@njit(cache=True)
+def rhs(kd, sim, w, t, y, x0, ball_on, dydt):
+    """dy/dt; returns False if the mass matrix could not be factorised."""
+    nf = sim.free.shape[0]
+    set_state(kd, sim, w, t, y)
+    kinematics(kd, w)
+    _torques(sim, t, w.tau)
+    assemble(kd, w, x0, ball_on, sim.contact_on)
+    reduce_system(w, sim.free, nf, sim.driven, sim.driven.shape[0])
+    ok = cholesky_solve(w.Mr, w.Fr, nf, w.x)
+    for a in range(nf):
+        dydt[a] = y[nf + a]
+        dydt[nf + a] = w.x[a]
+    fx = 0.0
+    fy = 0.0
+    bx = 0.0
+    by = 0.0
+    for i in range(3):
+        fx += w.grf[i, 0]
+        fy += w.grf[i, 1]
+        bx += w.grf[3 + i, 0]
+        by += w.grf[3 + i, 1]
+    dydt[2 * nf] = fx
+    dydt[2 * nf + 1] = fy
+    dydt[2 * nf + 2] = bx
+    dydt[2 * nf + 3] = by
+    for i in range(2 * nf + N_IMPULSE, y.shape[0]):
+        dydt[i] = 0.0
+    return ok
+
+
+@njit(cache=True)
+def release_g(kd, sim, w, t, y):
+    """Anatomical bowling-shoulder angle (AHSE = pi + ASE + q29) minus the release angle."""
+    set_state(kd, sim, w, t, y)
+    return math.pi + w.fv[F_ASE] + w.q[Q_BOWLING_SHOULDER] - sim.release_angle
+
+
+@njit(cache=True)
+def _hermite(t0, y0, f0, t1, y1, f1, t, out):
+    h = t1 - t0
+    s = (t - t0) / h
+    h00 = (1.0 + 2.0 * s) * (1.0 - s) ** 2
+    h10 = s * (1.0 - s) ** 2
+    h01 = s * s * (3.0 - 2.0 * s)
+    h11 = s * s * (s - 1.0)
+    for i in range(y0.shape[0]):
+        out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
+
+
+@njit(cache=True)
+def _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces):
+    """After an accepted step (kinematics at the new state in w): touchdown/take-off bookkeeping.
+
+    Returns True if the discrete state changed (the right-hand side must be re-evaluated).
+    """
+    changed = False
+    for i in range(6):
+        p = kd.contact_pt[i]
+        pen = kd.contact_par[i, 0] - w.pos[p, 1]
+        xx = w.pos[p, 0]
+        if pen > 0.0 and not inside[i]:
+            # touchdown inside the last step: x0 where the penetration crossed zero (linear)
+            lam = 1.0
+            if pen_prev[i] < 0.0:
+                lam = -pen_prev[i] / (pen - pen_prev[i])
+            x0[i] = xprev[i] + lam * (xx - xprev[i])
+            inside[i] = True
+            changed = True
+        elif pen <= 0.0 and inside[i]:
+            inside[i] = False
+            x0[i] = np.nan
+            bounces[i] += 1
+            changed = True
+        pen_prev[i] = pen
+        xprev[i] = xx
+    return changed
+
+
+@njit(cache=True)
+def _err_norm(y, ynew, err, rtol, atol):
+    s = 0.0
+    n = y.shape[0]
+    for i in range(n):
+        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
+        r = err[i] / sc
+        s += r * r
+    return math.sqrt(s / n)
+
+
+@njit(cache=True)
+def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err):
+    """One explicit RK step from (t, y) with stage 0 already in k[0]. Returns False on a failed solve."""
+    s = tab.b.shape[0]
+    n = y.shape[0]
+    ok = True
+    for st in range(1, s):
+        for i in range(n):
+            acc = 0.0
+            for j in range(st):
+                acc += tab.a[st, j] * k[j, i]
+            ytmp[i] = y[i] + h * acc
+        ok = rhs(kd, sim, w, t + tab.c[st] * h, ytmp, x0, ball_on, k[st]) and ok
+    for i in range(n):
+        acc = 0.0
+        ea = 0.0
+        for j in range(s):
+            acc += tab.b[j] * k[j, i]
+            ea += tab.e[j] * k[j, i]
+        ynew[i] = y[i] + h * acc
+        err[i] = h * ea
+    return ok
+
+
+@njit(cache=True)
+def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
+              max_steps, after_release):
+    """Integrate from t = 0 until release (+ ``after_release`` s of free ball flight) or t_max.
+
+    Outputs are sampled at the times in out_t (cubic Hermite between steps); out_y, out_x0,
+    out_ball receive the state, touchdown positions and hand-ball spring flag there. Returns
+    (status, t_end, n_out, n_rhs, n_steps, n_rejected, t_release, y_release, bounces).
+    """
+    n = y0.shape[0]
+    s = tab.b.shape[0]
+    k = np.zeros((s, n))
+    y = y0.copy()
+    ynew = np.zeros(n)
+    ytmp = np.zeros(n)
+    err = np.zeros(n)
+    yint = np.zeros(n)
+    fprev = np.zeros(n)
+    yprev = np.zeros(n)
+    y_rel = np.full(n, np.nan)
+    x0 = np.full(6, np.nan)
+    inside = np.zeros(6, np.bool_)
+    pen_prev = np.zeros(6)
+    xprev = np.zeros(6)
+    bounces = np.zeros(6, np.int64)
+    ball_on = True
+    t = 0.0
+    t_stop = t_max
+    t_rel = np.nan
+    status = NO_RELEASE
+    n_rhs = 0
+    n_steps = 0
+    n_rej = 0
+    n_out = 0
+    n_out_max = out_t.shape[0]
+
+    # initial contact state and first stage
+    ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0])
+    n_rhs += 1
+    for i in range(6):
+        p = kd.contact_pt[i]
+        pen_prev[i] = kd.contact_par[i, 0] - w.pos[p, 1]
+        xprev[i] = w.pos[p, 0]
+        if pen_prev[i] > 0.0:
+            inside[i] = True
+            x0[i] = xprev[i]
+    ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0]) and ok
+    n_rhs += 1
+    if not ok:
+        return DIVERGED_SOLVE, t, n_out, n_rhs, n_steps, n_rej, t_rel, y_rel, bounces
+    while n_out < n_out_max and out_t[n_out] <= t + 1e-15:
+        out_y[n_out] = y
+        out_x0[n_out] = x0
+        out_ball[n_out] = ball_on
+        n_out += 1
+    g_prev = release_g(kd, sim, w, t, y) if sim.release_on else -1.0
+    h = min(h0, hmax)
+    while True:
+        if t >= t_stop - 1e-14:
+            break
+        if n_steps >= max_steps:
+            status = DIVERGED_STEPS
+            break
+        if h < 1e-12:
+            status = DIVERGED_STEP
+            break
+        last = False
+        if t + h >= t_stop:
+            h = t_stop - t
+            last = True
+        ok = _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err)
+        n_rhs += s - 1
+        finite = True
+        for i in range(n):
+            if not math.isfinite(ynew[i]):
+                finite = False
+                break
+        if tab.adaptive:
+            en = _err_norm(y, ynew, err, rtol, atol) if finite else 1e10
+            if not ok:
+                en = 1e10
+            if en > 1.0:
+                n_rej += 1
+                h = h * max(0.2, 0.9 * en ** (-1.0 / (tab.order + 1)))
+                continue
+            fac = 5.0 if en == 0.0 else min(5.0, max(0.2, 0.9 * en ** (-1.0 / (tab.order + 1))))
+        else:
+            if not finite or not ok:
+                status = DIVERGED_NONFINITE if not finite else DIVERGED_SOLVE
+                break
+            fac = 1.0
+        # accepted: keep the interval for output interpolation and event location
+        t_old = t
+        for i in range(n):
+            yprev[i] = y[i]
+            fprev[i] = k[0, i]
+        t = t + h
+        for i in range(n):
+            y[i] = ynew[i]
+        n_steps += 1
+        if tab.fsal:
+            for i in range(n):
+                k[0, i] = k[s - 1, i]
+        else:
+            ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0])
+            n_rhs += 1
+        released_now = False
+        if sim.release_on and ball_on:
+            g = release_g(kd, sim, w, t, y)
+            if g_prev < 0.0 and g >= 0.0:
+                # locate the crossing on the Hermite interpolant, then step there exactly
+                lo = t_old
+                hi = t
+                for _ in range(60):
+                    mid = 0.5 * (lo + hi)
+                    _hermite(t_old, yprev, fprev, t, y, k[0], mid, yint)
+                    if release_g(kd, sim, w, mid, yint) >= 0.0:
+                        hi = mid
+                    else:
+                        lo = mid
+                    if hi - lo < 1e-13:
+                        break
+                t_ev = hi
+                for i in range(n):
+                    y[i] = yprev[i]
+                    k[0, i] = fprev[i]
+                ok = _step(kd, sim, w, tab, t_old, y, t_ev - t_old, k, x0, ball_on, ytmp, ynew, err)
+                n_rhs += s - 1
+                t = t_ev
+                for i in range(n):
+                    y[i] = ynew[i]
+                released_now = True
+            g_prev = g
+        # outputs inside (t_old, t]
+        if not released_now:
+            while n_out < n_out_max and out_t[n_out] <= t + 1e-15:
+                _hermite(t_old, yprev, fprev, t, y, k[0], out_t[n_out], out_y[n_out])
+                out_x0[n_out] = x0
+                out_ball[n_out] = ball_on
+                n_out += 1
+        # the discrete state changes only between steps
+        set_state(kd, sim, w, t, y)
+        kinematics(kd, w)
+        changed = _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces)
+        if released_now:
+            # outputs before the release instant use the pre-release interval: linear is enough
+            while n_out < n_out_max and out_t[n_out] < t - 1e-15:
+                f = (out_t[n_out] - t_old) / (t - t_old)
+                for i in range(n):
+                    out_y[n_out, i] = (1.0 - f) * yprev[i] + f * y[i]
+                out_x0[n_out] = x0
+                out_ball[n_out] = ball_on
+                n_out += 1
+            ball_on = False
+            t_rel = t
+            for i in range(n):
+                y_rel[i] = y[i]
+            status = RELEASED
+            t_stop = min(t_max, t + after_release)
+            changed = True
+        if changed or released_now:
+            ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0])
+            n_rhs += 1
+        if not ok:
+            status = DIVERGED_SOLVE
+            break
+        finite = True
+        for i in range(n):
+            if not math.isfinite(y[i]):
+                finite = False
+        if not finite:
+            status = DIVERGED_NONFINITE
+            break
+        if tab.adaptive and not last:
+            h = min(h * fac, hmax)
+        if released_now and after_release <= 0.0:
+            break
+    return status, t, n_out, n_rhs, n_steps, n_rej, t_rel, y_rel, bounces
