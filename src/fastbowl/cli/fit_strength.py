@@ -125,4 +125,6 @@ def run(args: argparse.Namespace) -> int:
           f"WRMS {fit.wrms_nm:.2f} Nm ({fit.wrms_percent_of_tmax:.1f}% of Tmax), "
           f"{100 * fit.fraction_below:.0f}% of points on or below the surface, "
           f"{fit.evaluations} evaluations -> {args.out}" + (f", {png_path}" if png is not None else ""))
+    for note in fit.on_bounds():
+        print(f"note: fitted parameter on its bound: {note}")
     return 0

@@ -116,6 +116,17 @@ class FitResult:
     bounds: list[tuple[float, float]]
     fraction_below: float  #: share of data points at or below the fitted surface
 
+    def on_bounds(self, tol: float = 1e-3) -> list[str]:
+        """Searched parameters within ``tol`` (fraction of the range) of a bound."""
+        x = [self.params["T0"], self.params["omega_max"], self.params["omega_c"] / self.params["omega_max"],
+             self.params["a_min"], self.params["m"], self.params["omega_1"], self.params["k2"],
+             self.params["theta_opt"]]
+        out = []
+        for name, v, (lo, hi) in zip(SEARCH_NAMES, x, self.bounds):
+            if v - lo <= tol * (hi - lo) or hi - v <= tol * (hi - lo):
+                out.append(f"{name} = {v:.4g} (bounds {lo:.4g}, {hi:.4g})")
+        return out
+
     @property
     def wrms_percent_of_tmax(self) -> float:
         return 100.0 * self.wrms_nm / self.params["Tmax"]
