@@ -132,7 +132,7 @@ def joint_torques_detail(t, ang, angvel, theta_cc, gen, act, passive, tau_out, d
 @njit(cache=True)
 def joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out):
     """Generalised torques on q21..q29 (tau_out[9], Nm, q-positive) and d(theta_CC)/dt
-    (dcc_out[12], rad/s) at time t (s from FFC). Allocates nothing but two small stack arrays."""
+    (dcc_out[12], rad/s) at time t (s from FFC). Allocates nothing."""
     for j in range(9):
         tau_out[j] = 0.0
     for i in range(N_SEC):

@@ -8,7 +8,8 @@ Sign convention (one generator):
 - ``omega`` = omega_CC (rad/s) is the CC velocity, positive = concentric (shortening), so
   d(theta_CC)/dt = -omega_CC. theta_CC is an integrator state (the simulator integrates it).
 - At each evaluation omega_CC solves  A(t) T_MVC(theta, omega_CC) = k_SEC (theta - theta_CC)
-  (the thesis bisects; here a safeguarded Newton iteration inside a bisection bracket).
+  (the thesis bisects; here a safeguarded Newton iteration inside a bisection bracket, on the
+  unknown y = T_omega(omega_CC); see solve_omega_cc).
 
 Clamp. The attainable range of A T_MVC(theta, .) over the bracket [WLO, WHI] (packed columns,
 default [-omega_max, +omega_max]) is [A T_theta P(WHI), A T_theta P(WLO)] with
@@ -20,10 +21,11 @@ clamp engages where the root reaches the bracket end) except when A T_theta = 0 
 it jumps from WLO to WHI as theta_SEC changes sign (omega = 0 when theta_SEC = 0 too). The ODE
 right-hand side stays finite in every case. The torque returned is always the SEC torque.
 
-T_MVC(theta, .) is not strictly monotone for every published parameter set (for ankle
-dorsiflexion the sigmoid rises faster than T_omega falls just above omega = 0, a 0.02 Nm bump);
-the bracket update keeps f(lo) > 0 > f(hi), so a root is always found and the same inputs always
-give the same root.
+T_MVC(theta, .) is not strictly monotone for most published parameter sets: the sigmoid
+(m = 0.1-0.26 rad/s) can climb faster than T_omega falls, just above omega = 0 or around
+omega = -0.2..-0.5 rad/s (bumps <= 0.1 Nm, <= 0.2 % T0; docs/torque-model.md). The bracket update
+keeps f(lo) < 0 < f(hi) in the unknown y = T_omega(omega), so a root is always found, and the same
+inputs always give the same root.
 """
 
 from __future__ import annotations
