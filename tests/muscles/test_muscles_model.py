@@ -198,3 +198,35 @@ def test_builders_reject_bad_files(thesis_table):
     del t["bowling_shoulder"]
     with pytest.raises(InputError, match="bowling_shoulder"):
         pack_generators(t, "b.toml")
+
+
+def test_outputs_stay_finite_and_bounded_anywhere(packed, rng):
+    """Far outside the range of motion, at zero or full activation, with any CC state, the
+    right-hand side stays finite and |d(theta_CC)/dt| <= omega_max (the documented clamp)."""
+    gen, act, pas = packed
+    wmax = gen[:12, 2]
+    for _ in range(2000):
+        a = rng.uniform(-4 * math.pi, 4 * math.pi, 13)
+        av = rng.uniform(-50, 50, 13)
+        cc = rng.uniform(-10, 10, 12)
+        act2 = act.copy()
+        act2[:, [0, 1, 4]] = rng.choice([0.0, 1.0, 0.5], size=(13, 3))
+        tau, dcc = np.zeros(9), np.zeros(12)
+        joint_torques(rng.uniform(-0.1, 1.0), a, av, cc, gen, act2, pas, tau, dcc)
+        assert np.all(np.isfinite(tau)) and np.all(np.isfinite(dcc))
+        assert np.all(np.abs(dcc) <= wmax * (1 + 1e-12))
+
+
+def test_unreduced_hip_and_shoulder_angles_give_the_same_torques(packed):
+    gen, act, pas = packed
+    a = ang_from_q(Q0)
+    b = a.copy()
+    b[3] -= 2 * math.pi      # ADRF as ARE + q24 - pi without the mod: -221.1 deg
+    b[4] += 4 * math.pi
+    b[5] += 2 * math.pi      # AFSE 682.7 deg is 322.7 deg
+    av = np.zeros(13)
+    cc = initial_cc_angles(a, av, gen, act)
+    ta, tb, d = np.zeros(9), np.zeros(9), np.zeros(12)
+    joint_torques(0.01, a, av, cc, gen, act, pas, ta, d)
+    joint_torques(0.01, b, av, cc, gen, act, pas, tb, d)
+    np.testing.assert_allclose(ta, tb, rtol=1e-12, atol=1e-9)
