@@ -11,7 +11,7 @@ import hashlib
 from pathlib import Path
 
 _PKG = Path(__file__).resolve().parent.parent  # src/fastbowl
-_MODULES = ("simulate/kernel.py", "simulate/integrator.py", "simulate/observe_kernel.py",
+_MODULES = ("model/layout.py", "simulate/kernel.py", "simulate/integrator.py",
             "muscles")
 
 

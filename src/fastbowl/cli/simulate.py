@@ -1,0 +1,87 @@
+"""``fastbowl simulate``: run the model on a bowler and write a run folder."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "simulate", help="simulate the front foot contact phase of a bowler",
+        description="Simulate from front foot contact to ball release and write DIR/summary.json "
+                    "plus time series (CSV and OpenSim .sto).",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--bowler", default="felton2014", help="built-in bowler name or bowler TOML file")
+    p.add_argument("--mode", choices=("angle", "torque"), default="torque",
+                   help="angle: every joint driven by its history; torque: the torque-driven joints free")
+    p.add_argument("--out", required=True, help="output folder (replaced only when the run succeeds)")
+    p.add_argument("--torques", help="CSV of joint torques (column time, then joint names; Nm, "
+                   "generalised q-positive sense; linear in time) for --mode torque")
+    p.add_argument("--method", default="dopri5", help="integrator: dopri5, kutta_merson, bs3, rk4")
+    p.add_argument("--rtol", type=float, default=1e-7, help="relative error tolerance")
+    p.add_argument("--atol", type=float, default=1e-8, help="absolute error tolerance")
+    p.add_argument("--output-dt", type=float, default=1e-3, help="time between output samples (s)")
+    p.add_argument("--after-release", type=float, default=0.0,
+                   help="continue this long (s) after release with the ball in flight")
+    p.add_argument("--plot", action="store_true", help="also write a stick-figure filmstrip and plots (PNG)")
+    p.set_defaults(func=run)
+
+
+def _read_torques(path: str):
+    import numpy as np
+
+    from fastbowl.bowler import JOINTS
+    from fastbowl.errors import InputError
+
+    try:
+        with open(path) as fh:
+            header = fh.readline().strip().split(",")
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except OSError as exc:
+        raise InputError(path, None, f"cannot read: {exc.strerror}") from None
+    except ValueError as exc:
+        raise InputError(path, None, f"not a numeric CSV: {exc}") from None
+    header = [h.strip() for h in header]
+    if not header or header[0] != "time":
+        raise InputError(path, "time", "the first column must be 'time'")
+    for h in header[1:]:
+        if h not in JOINTS:
+            raise InputError(path, h, f"unknown joint (expected some of: {', '.join(JOINTS)})")
+    if data.shape[1] != len(header):
+        raise InputError(path, None, "rows and header have different numbers of columns")
+    if not np.all(np.isfinite(data)):
+        raise InputError(path, None, "contains non-finite values")
+    if np.any(np.diff(data[:, 0]) <= 0):
+        raise InputError(path, "time", "must be strictly increasing")
+    table = np.zeros((data.shape[0], 14))
+    table[:, 0] = data[:, 0]
+    for i, h in enumerate(header[1:], start=1):
+        table[:, 1 + JOINTS.index(h)] = data[:, i]
+    return table
+
+
+def run(args) -> int:
+    import json
+
+    from fastbowl.errors import InputError
+    from fastbowl.io import atomic_output_dir
+    from fastbowl.simulate import simulate
+    from fastbowl.simulate.output import write_run
+
+    torques = _read_torques(args.torques) if args.torques else None
+    if torques is not None and args.mode != "torque":
+        raise InputError(args.torques, None, "--torques applies to --mode torque only")
+    result = simulate(args.bowler, args.mode, method=args.method, rtol=args.rtol, atol=args.atol,
+                      output_dt=args.output_dt, after_release_s=args.after_release, torques=torques)
+    with atomic_output_dir(args.out) as tmp:
+        write_run(result, tmp)
+        if args.plot:
+            from fastbowl.report.figures import write_figures
+            write_figures(result, tmp)
+    s = result.summary
+    keys = ("bowler", "mode", "status", "status_reason", "release_time_s", "ball_release_speed_mps",
+            "com_velocity_ffc_mps", "com_velocity_release_mps", "impulse_Ns", "net_impulse_Ns",
+            "peak_grf_N", "rhs_evaluations", "wall_time_s")
+    print(json.dumps({k: s[k] for k in keys}, indent=2))
+    print(f"wrote {args.out}/summary.json and time series")
+    return 0 if s["status"] == "ok" else 3
