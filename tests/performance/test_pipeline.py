@@ -119,3 +119,27 @@ def test_folder_round_trip_and_cli(tmp_path, synth_trial, processed):
     sto = (out / "angles.sto").read_text().splitlines()
     assert "endheader" in sto and sto[sto.index("endheader") + 1].split("\t")[0] == "time"
     assert json.loads((out / "performance.json").read_text())["rates"]["point_hz"] == 300.0
+
+
+def test_axis_overrides_and_frame_range(tmp_path, synth_trial, processed, bowler, capsys):
+    from fastbowl.performance.pipeline import Options, process_trial
+
+    given = process_trial(str(synth_trial), bowler.data, Options(up="+z", direction="+y"))
+    np.testing.assert_allclose(given["frame"], [[0, 1, 0], [0, 0, 1], [1, 0, 0]])
+    a = given["splines"]["front_knee"](processed["t"])
+    b = processed["splines"]["front_knee"](processed["t"])
+    assert np.degrees(np.max(np.abs(a - b))) < 0.2  # the inferred direction is within 0.6 deg of +y
+    out = tmp_path / "o"
+    assert cli(["process", str(synth_trial), "--bowler", "felton2014", "--out", str(out),
+                "--direction", "+z"]) == 2
+    assert "run-up direction" in capsys.readouterr().err
+    cropped = process_trial(str(synth_trial), bowler.data, Options(frames=(5, 55)))
+    assert cropped["i_ffc"] + 5 == processed["i_ffc"] and cropped["k_br"] + 5 == processed["k_br"]
+    assert cli(["process", str(synth_trial), "--bowler", "felton2014", "--out", str(out),
+                "--frames", "5:55"]) == 0
+    perf = json.loads((out / "performance.json").read_text())
+    assert perf["instants"]["ffc_frame"] == processed["i_ffc"]
+    assert perf["instants"]["analysed_frames"] == [5, 55]
+    assert cli(["process", str(synth_trial), "--bowler", "felton2014", "--out", str(tmp_path / "p"),
+                "--frames", "50:60"]) == 2
+    assert "--frames" in capsys.readouterr().err

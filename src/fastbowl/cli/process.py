@@ -19,6 +19,8 @@ def register(subparsers) -> None:
                    "(default: the only loaded plate)")
     p.add_argument("--max-gap", type=int, default=5,
                    help="fill marker gaps up to this many frames by cubic interpolation (default 5; 0 = refuse gaps)")
+    p.add_argument("--frames", help="analyse only marker frames FIRST:LAST (0-based, LAST excluded), "
+                   "e.g. to drop frames after the ball has left the capture volume")
     p.add_argument("--force-sign", choices=("auto", "as-is", "flip"), default="auto",
                    help="force channel sign: auto makes the loaded vertical force positive (default)")
     p.set_defaults(func=run)
@@ -31,15 +33,25 @@ def run(args: argparse.Namespace) -> int:
     from fastbowl.performance.folder import write_folder
     from fastbowl.performance.pipeline import Options, process_trial
 
+    from fastbowl.errors import InputError
+
+    frames = None
+    if args.frames:
+        try:
+            a, b = (int(v) for v in args.frames.split(":"))
+        except ValueError:
+            raise InputError(args.trial, "--frames", f"{args.frames!r} is not FIRST:LAST") from None
+        frames = (a, b)
     bowler = load_bowler(args.bowler)
     opts = Options(markers=args.markers, up=args.up, direction=args.direction, plate=args.plate,
-                   max_gap=args.max_gap, force_sign=args.force_sign)
+                   max_gap=args.max_gap, force_sign=args.force_sign, frames=frames)
     r = process_trial(args.trial, bowler.data, opts)
     for w in r["trial"].warnings:
         print(f"fastbowl: warning: {args.trial}: {w}", file=sys.stderr)
     for f in r["fills"]:
+        off = r["frame_offset"]
         print(f"fastbowl: note: {args.trial}: filled marker {f['label']} ({f['point']}) in frames "
-              f"{f['first_frame']}-{f['last_frame']} by cubic interpolation", file=sys.stderr)
+              f"{f['first_frame'] + off}-{f['last_frame'] + off} by cubic interpolation", file=sys.stderr)
     if r["plate"].flipped:
         print(f"fastbowl: note: {args.trial}: force plate {r['plate'].index + 1} channel signs flipped "
               "so that the vertical ground reaction is positive", file=sys.stderr)

@@ -26,6 +26,7 @@ def summary(r: dict, bowler_name: str) -> dict:
     """The performance.json document for a processed trial ``r``."""
     t_ffc, t_br = r["t_ffc"], r["t_br"]
     fp = r["trial"].point_rate
+    off = r.get("frame_offset", 0)
     v_ball = r["v_ball"]
     co = r["cutoffs"]
     res_rad = {k: r["splines"][k].mean_residual for k in SERIES}
@@ -42,17 +43,20 @@ def summary(r: dict, bowler_name: str) -> dict:
         "format": "fastbowl-performance", "format_version": FORMAT_VERSION,
         "fastbowl_version": __version__,
         "source": {"c3d": r["trial"].path, "bowler": bowler_name, "points": r["used"],
-                   "gap_fills": r["fills"], "c3d_warnings": r["trial"].warnings, "force_plate": r["plate"].index + 1,
+                   "gap_fills": [{**g, "first_frame": g["first_frame"] + off, "last_frame": g["last_frame"] + off}
+                                for g in r["fills"]], "c3d_warnings": r["trial"].warnings, "force_plate": r["plate"].index + 1,
                    "force_plate_type": r["plate"].type, "force_sign_flipped": r["plate"].flipped},
         "axes": {"model_x_in_lab": frame[0], "model_y_in_lab": frame[1], "model_z_in_lab": frame[2],
                  "up_from": "--up" if r["up_given"] else f"force plate {r['plate'].index + 1} normal",
                  "run_up_from": "--direction" if r["direction_given"] else "hip-centre displacement"},
         "rates": {"point_hz": fp, "analog_hz": r["trial"].analog_rate},
         "instants": {
-            "ffc_file_time_s": t_ffc, "ffc_frame": r["i_ffc"], "ffc_analog_sample": r["j_ffc"],
-            "release_time_s": t_br - t_ffc, "release_frame": r["k_br"],
+            "ffc_file_time_s": t_ffc + off / fp, "ffc_frame": r["i_ffc"] + off,
+            "ffc_analog_sample": r["j_ffc"] + off * r["trial"].samples_per_frame,
+            "release_time_s": t_br - t_ffc, "release_frame": r["k_br"] + off,
             "release_window_start_time_s": r["k_win"] / fp - t_ffc,
-            "release_window_start_frame": r["k_win"],
+            "release_window_start_frame": r["k_win"] + off,
+            "analysed_frames": [off, off + r["trial"].n_frames],
             "ball_wrist_held_distance_m": r["held"],
             "front_foot_off_time_s": None if r["j_off"] is None else r["j_off"] / r["trial"].analog_rate - t_ffc,
         },

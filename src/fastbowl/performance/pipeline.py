@@ -37,6 +37,7 @@ class Options:
     max_gap: int = 5  # longest marker gap (frames) filled by cubic interpolation
     force_sign: str = "auto"
     pseudo: str = "cubic4"  # spline pseudo data rule (splines.error_sigma)
+    frames: tuple[int, int] | None = None  # 0-based [first, last) marker frames to analyse
     extra: dict = field(default_factory=dict)
 
 
@@ -60,6 +61,20 @@ def _choose_plate(trial: C3DTrial, plates, plate: int | None):
     return loaded[0]
 
 
+def _crop(trial: C3DTrial, first: int, last: int) -> tuple[C3DTrial, int]:
+    """The trial restricted to marker frames [first, last) (0-based), and ``first``."""
+    from dataclasses import replace
+
+    n = trial.n_frames
+    if not 0 <= first < last <= n or last - first < 20:
+        raise InputError(trial.path, "--frames", f"{first}:{last} is not a range of at least 20 "
+                         f"frames inside 0:{n}")
+    spf = trial.samples_per_frame
+    an = trial.analogs[:, first * spf:last * spf] if trial.analogs.size else trial.analogs
+    return replace(trial, points=trial.points[first:last], residuals=trial.residuals[first:last],
+                   analogs=an), first
+
+
 def _clean_markers(trial: C3DTrial) -> np.ndarray:
     """Marker positions with invalid samples set to NaN: residual < 0, or exactly (0, 0, 0)."""
     pts = trial.points.copy()
@@ -73,6 +88,9 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
     opts = opts or Options()
     trial = read_c3d(path)
     src = trial.path
+    offset = 0
+    if opts.frames is not None:
+        trial, offset = _crop(trial, *opts.frames)
     meta = bowler.get("meta", {})
     side = sides(meta.get("front_leg", "left"), meta.get("bowling_arm", "right"))
     fp, fa = trial.point_rate, trial.analog_rate
@@ -169,6 +187,7 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
         "n_pre": n_pre, "v_ball": v_ball, "ball_rms": ball_rms,
         "ffc_angles": a_ffc, "ffc_velocities": w_ffc, "q_ffc": q, "qd_ffc": qd, "toe_ffc": toe,
         "direction_given": direction is not None, "up_given": opts.up is not None,
+        "frame_offset": offset,
     }
 
 
