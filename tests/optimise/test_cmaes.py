@@ -17,6 +17,7 @@ from fastbowl.optimise import minimize
 from optimise_testfuns import Ellipsoid, Rosenbrock
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n, budget", [(10, 10_000), (20, 40_000)])
 def test_cmaes_rotated_ellipsoid(n, budget):
     f = Ellipsoid(n, cond=1e6)

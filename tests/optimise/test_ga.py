@@ -8,7 +8,7 @@ what it reaches, stated honestly:
 * shifted Rastrigin 10-D (~10^10 local minima in the box), population 100: the global minimum,
   f < 1e-6, within 60 000 evaluations;
 * shifted Rastrigin 5-D, micro-GA (population 5, restarts): f < 0.1 (the global basin; the
-  nearest local minimum scores ~1) within 30 000;
+  nearest local minimum scores ~1) within 12 000;
 * rotated, shifted ellipsoid 10-D, condition 1e3, population 100: only f < 2 within 60 000
   (from ~2 000 for the best random point);
 * shifted Rosenbrock 10-D, population 100: only f < 10 within 60 000 (it creeps along the valley).
@@ -32,9 +32,10 @@ def test_ga_rastrigin_10d_global_minimum():
     assert np.max(np.abs(r.x - f.xopt)) < 1e-3
 
 
+@pytest.mark.slow
 def test_micro_ga_rastrigin_5d():
     f = Rastrigin(5)
-    r = minimize(f, f.bounds, method="ga", seed=0, max_evaluations=30_000, workers=1, micro=True)
+    r = minimize(f, f.bounds, method="ga", seed=0, max_evaluations=12_000, workers=1, micro=True)
     assert r.fun < 0.1  # the global basin: the nearest local minimum scores ~1
 
 

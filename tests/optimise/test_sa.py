@@ -23,6 +23,7 @@ from fastbowl.optimise.sa import SimulatedAnnealing
 from optimise_testfuns import Ellipsoid, Rastrigin, Rosenbrock
 
 
+@pytest.mark.slow
 def test_sa_rotated_ellipsoid_10d():
     f = Ellipsoid(10, cond=1e3)
     r = minimize(f, f.bounds, method="sa", seed=0, max_evaluations=100_000, workers=1, n_t=5)
@@ -31,6 +32,7 @@ def test_sa_rotated_ellipsoid_10d():
     assert np.max(np.abs(r.x - f.xopt)) < 0.05
 
 
+@pytest.mark.slow
 def test_sa_rosenbrock_10d_converges_by_corana_rule():
     f = Rosenbrock(10)
     r = minimize(f, f.bounds, method="sa", seed=0, max_evaluations=150_000, workers=1, n_t=3)
@@ -39,6 +41,7 @@ def test_sa_rosenbrock_10d_converges_by_corana_rule():
     assert np.max(np.abs(r.x - f.xopt)) < 0.02
 
 
+@pytest.mark.slow
 def test_sa_rastrigin_4d_finds_global_minimum():
     f = Rastrigin(4)
     r = minimize(f, f.bounds, method="sa", seed=0, max_evaluations=200_000, workers=1, n_t=20)

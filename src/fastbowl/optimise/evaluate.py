@@ -162,11 +162,17 @@ class DaskEvaluator:
 
     kind = "dask"
 
-    def __init__(self, fun: Callable, scheduler: str, timeout: float = 30.0):
+    def __init__(self, fun: Callable, scheduler: str, timeout: float = 20.0):
         from distributed import Client
 
+        from fastbowl.errors import InputError
+
         self.fun = fun
-        self.client = Client(scheduler, timeout=timeout, set_as_default=False)
+        try:
+            self.client = Client(scheduler, timeout=timeout, set_as_default=False)
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            raise InputError("fastbowl.optimise.minimize", "scheduler",
+                             f"cannot connect to the Dask scheduler {scheduler!r} ({exc})") from None
         self.workers = max(1, sum(self.client.nthreads().values()))
 
     def __call__(self, X: np.ndarray) -> list[Score]:
@@ -181,7 +187,9 @@ class DaskEvaluator:
         return out
 
     def close(self, force: bool = False):
-        self.client.close()
+        if self.client is not None:
+            self.client.close()
+            self.client = None
 
 
 def make_evaluator(fun: Callable, workers: int | None, scheduler: str | None, n_batch_hint: int = 2):

@@ -100,6 +100,8 @@ def minimize(
         raise InputError(SOURCE, "seed", f"must be an integer >= 0, got {seed!r}")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1):
         raise InputError(SOURCE, "workers", f"must be None or an integer >= 1, got {workers!r}")
+    if scheduler is not None and not (isinstance(scheduler, str) and scheduler.strip()):
+        raise InputError(SOURCE, "scheduler", f"must be an address like 'tcp://host:8786', got {scheduler!r}")
     if resume and checkpoint is None:
         raise InputError(SOURCE, "resume", "needs a checkpoint file")
     unit_options = dict(options)
@@ -108,6 +110,22 @@ def minimize(
     opt = cls(problem.n, int(seed), unit_options)
     ident = {"method": method, "seed": int(seed), "options": _jsonable(options), **problem.fingerprint()}
 
+    # Connect to a cluster before touching the checkpoint, so a bad address leaves no file behind.
+    # workers=None means "all cores" only where batches are parallel (not serial SA); a local
+    # pool starts with the first batch of more than one point.
+    evaluator = make_evaluator(fun, workers if (workers is not None or opt.parallel) else 1, scheduler)
+    try:
+        return _run(fun, problem, budget, method, seed, opt, ident, evaluator, checkpoint, resume, callback,
+                    progress)
+    except BaseException:
+        # Ctrl-C or a failing fun: the last commit stands (resumable); stop the workers now.
+        evaluator.close(force=True)
+        raise
+    finally:
+        evaluator.close()
+
+
+def _run(fun, problem, budget, method, seed, opt, ident, evaluator, checkpoint, resume, callback, progress):
     state = {"nfev": 0, "step": 0, "best_x": None, "best_f": math.inf, "best_components": None,
              "history": [], "history_nfev": [], "elapsed": 0.0, "message": None, "success": False}
     store = None
@@ -116,8 +134,12 @@ def minimize(
 
         if resume:
             store = run_store.RunStore.open(checkpoint)
-            run_store.check_same_problem(checkpoint, store.problem, ident)
-            saved = store.load_state()
+            try:
+                run_store.check_same_problem(checkpoint, store.problem, ident)
+                saved = store.load_state()
+            except BaseException:
+                store.close()
+                raise
             if saved is not None:
                 state = saved
                 opt.set_state(state.pop("optimiser"))
@@ -149,7 +171,6 @@ def minimize(
         return result()
     state["message"], state["success"] = None, False
 
-    evaluator = None
     bar = Progress(budget, state["nfev"], method, progress)
     t_start, t_commit = time.perf_counter() - state["elapsed"], time.perf_counter()
     try:
@@ -166,10 +187,6 @@ def minimize(
                 state["message"], state["success"] = "converged (no more points to try)", True
                 break
             x = problem.from_unit(u)
-            if evaluator is None:
-                # workers=None means "all cores" only where batches are parallel (not serial SA).
-                w = workers if (workers is not None or opt.parallel) else 1
-                evaluator = make_evaluator(fun, w, scheduler)
             scored = evaluator(x)
             f = np.array([s for s, _ in scored], dtype=float)
             opt.tell(u, f)
@@ -192,16 +209,8 @@ def minimize(
                 t_commit = time.perf_counter()
         state["elapsed"] = time.perf_counter() - t_start
         commit()
-    except BaseException:
-        # Ctrl-C or a failing fun: the last commit stands (resumable); stop the workers now.
-        if evaluator is not None:
-            evaluator.close(force=True)
-            evaluator = None
-        raise
     finally:
         bar.close()
-        if evaluator is not None:
-            evaluator.close()
         if store is not None:
             store.close()
     return result()
