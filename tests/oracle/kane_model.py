@@ -62,7 +62,8 @@ def constant_names() -> list[str]:
               "com_h", "com_i", "com_j", "com_k", "com_l", "com_m_heel", "com_m_normal", "com_x",
               "com_wc", "com_wd", "frac_we", "com_wk", "com_wl"]
     names += [f"{kind}_{w}" for w in WOBBLING for kind in ("kw", "cw")]
-    names += ["k_ball", "c_ball", "ball_from_wrist"]
+    names += ["k_ball", "c_ball", "ball_from_wrist", "ball_reaction_anchor",
+              "ball_reaction_at_ball"]
     names += [f"{kind}_{p}" for p in CONTACT_POINTS for kind in ("rho", "kv", "cv", "kh", "ch")]
     names += ["g"]
     return names
@@ -103,7 +104,8 @@ def derive():
     """Derive the model. Returns a dict of sympy objects with plain symbols (no functions of t):
 
     ``M`` (33x33), ``F`` (33), ``KE``, ``PE`` (contact off, damping irrelevant), ``contact``
-    (6x4 matrix: x, y, x', y' of the contact points), ``com`` (2: whole-body COM incl. ball),
+    (6x4 matrix: x, y, x', y' of the contact points), ``momentum`` (5: whole-body COM x, y incl.
+    the ball, linear momentum x, y, angular momentum about the origin),
     and the input symbol lists ``q``, ``u``, ``p``, ``fv``, ``tau``, ``x0``.
     """
     import sympy as sm
@@ -235,7 +237,8 @@ def derive():
 
     def make_point(name, r):
         pt = O.locatenew(name, r)
-        pt.set_vel(N, r.dt(N).subs(qd_to_u))
+        # xreplace, not subs: subs on these trees was most of the derivation time
+        pt.set_vel(N, r.dt(N).applyfunc(lambda e: e.xreplace(qd_to_u)))
         points[name] = pt
         return pt
 
@@ -275,25 +278,35 @@ def derive():
         loads.append((points[rigid_pt], -force))
         spring_energy += P[f"kw_{w}"] * s2**2 / 4
 
-    # hand-ball spring-damper, rest at q19 = -(lj - ball distance from wrist), q20 = 0
+    # hand-ball spring-damper, rest at q19 = q19_0 = -(lj - ball distance from wrist), q20 = 0.
+    # Where on the hand the reaction acts is a reading, so it is a parameter: the point
+    # P17 + ball_reaction_anchor * q19_0 J1 + ball_reaction_at_ball * (q19 J1 + q20 J2), fixed
+    # in the hand. (0, 0): at P17 as the spec says -- that pair of forces is not collinear, so it
+    # is not conservative and has a net moment. (1, 0): at the spring's rest point on the hand --
+    # the spring part is then central (potential k/2 ((q19 - q19_0)^2 + q20^2)), the damping part
+    # is not. (0, 1): at the hand point under the ball -- collinear, conservative, no net moment.
     q19_rest = -(P["lj"] - P["ball_from_wrist"])
     ball_force = ((-P["k_ball"] * (Q["q19"] - q19_rest) - P["c_ball"] * U["q19"]) * e1("j")
                   + (-P["k_ball"] * Q["q20"] - P["c_ball"] * U["q20"]) * e2("j"))
+    r_hand = (P["ball_reaction_anchor"] * q19_rest * e1("j")
+              + P["ball_reaction_at_ball"] * (Q["q19"] * e1("j") + Q["q20"] * e2("j")))
+    hand_pt = points["P17"].locatenew("P17_ball", r_hand)
+    hand_pt.set_vel(N, points["P17"].vel(N) + omega["j"] * (N.z ^ r_hand))
     loads.append((points["ball"], ball_force))
-    loads.append((points["P17"], -ball_force))
+    loads.append((hand_pt, -ball_force))
     spring_energy += P["k_ball"] * ((Q["q19"] - q19_rest) ** 2 + Q["q20"] ** 2) / 2
 
-    # foot-ground contact (eqs 4.2-4.4): penetration delta = rho - y
+    # foot-ground contact: the forces enter Kane's method as symbols R (Rx, Ry per point) and
+    # the force law (eqs 4.2-4.4) is attached at code generation, where it is evaluated first.
+    # (Carrying the Piecewise through Kane's method and the substitutions cost most of a minute.)
     contact_rows = []
+    R = []
     for i, name in enumerate(CONTACT_POINTS):
         x, y = pos[name].dot(N.x), pos[name].dot(N.y)
         xd, yd = points[name].vel(N).dot(N.x), points[name].vel(N).dot(N.y)
         contact_rows.append([x, y, xd, yd])
-        delta = P[f"rho_{name}"] - y
-        ry = sm.Piecewise(
-            (sm.Max(0, P[f"kv_{name}"] * delta - P[f"cv_{name}"] * delta * yd), delta > 0),
-            (0, True))
-        rx = (-P[f"kh_{name}"] * (x - x0[i]) - P[f"ch_{name}"] * xd) * ry
+        rx, ry = sm.symbols(f"Rx_{name} Ry_{name}", real=True)
+        R += [rx, ry]
         loads.append((points[name], rx * N.x + ry * N.y))
 
     # joint torques, TORQUE(B/A, T*B3>): +T on the body nearer the trunk, -T on the other
@@ -318,6 +331,10 @@ def derive():
     total_mass = sum(P[f"m_{n}"] for n in RIGID + WOBBLING) + P["m_ball"]
     com_all = sum((P[f"m_{n}"] * com[n] for n in RIGID + WOBBLING), P["m_ball"] * pos["ball"])
     com_xy = sm.Matrix([com_all.dot(N.x), com_all.dot(N.y)]) / total_mass
+    # linear momentum and angular momentum about the origin O (for the flight self-checks)
+    lin = sum((b.linear_momentum(N) for b in bodies), 0 * N.x)
+    ang = sum((b.angular_momentum(O, N) for b in bodies), 0 * N.z)
+    momentum = sm.Matrix([com_xy[0], com_xy[1], lin.dot(N.x), lin.dot(N.y), ang.dot(N.z)])
 
     # ----- replace functions of t by plain symbols --------------------------------------------
     qs = sm.symbols(" ".join(f"q_{i}" for i in range(nq)), real=True)
@@ -332,18 +349,28 @@ def derive():
     repl2 = dict(zip(qf, qs)) | dict(zip(uf, us))
 
     def plain(expr):
-        expr = me.msubs(expr, qd_to_u)
-        expr = expr.xreplace(repl)
-        return expr.xreplace(repl2)
+        return expr.xreplace(repl).xreplace(repl2)
+
+    # the contact law on the plain symbols: penetration delta = rho - y; while delta > 0,
+    # Ry = kv delta - cv delta y' (never pulling), Rx = (-kh (x - x0) - ch x') Ry
+    law = []
+    for i, name in enumerate(CONTACT_POINTS):
+        x, y, xd, yd = (plain(e) for e in contact_rows[i])
+        delta = P[f"rho_{name}"] - y
+        push = P[f"kv_{name}"] * delta - P[f"cv_{name}"] * delta * yd
+        ry = sm.Piecewise((push, sm.And(delta > 0, push > 0)), (0, True))
+        rx = (-P[f"kh_{name}"] * (x - x0[i]) - P[f"ch_{name}"] * xd) * ry
+        law += [rx, ry]
 
     out = {
         "M": plain(M), "F": plain(F), "KE": plain(KE), "PE": plain(PE),
-        "contact": plain(sm.Matrix(contact_rows)), "com": plain(com_xy),
+        "contact": plain(sm.Matrix(contact_rows)), "momentum": plain(momentum),
         "q": qs, "u": us, "p": [P[n] for n in constant_names()], "fv": fv, "tau": tau, "x0": x0,
+        "R": R, "contact_law": law,
     }
-    allowed = set(qs) | set(us) | set(out["p"]) | set(fv) | set(tau) | set(x0)
-    for key in ("M", "F", "KE", "PE", "contact", "com"):
-        expr = out[key]
+    allowed = set(qs) | set(us) | set(out["p"]) | set(fv) | set(tau) | set(x0) | set(R)
+    for key in ("M", "F", "KE", "PE", "contact", "momentum", "contact_law"):
+        expr = sm.Matrix(out[key]) if isinstance(out[key], list) else out[key]
         leftover = expr.free_symbols - allowed
         funcs = expr.atoms(sm.Function) - {a for a in expr.atoms(sm.Function)
                                              if a.func in (sm.sin, sm.cos, sm.Max, sm.Piecewise)}
@@ -357,19 +384,27 @@ def derive():
 # ---------------------------------------------------------------------------------------------
 
 
-def _function_source(sm, name, args, arg_syms, outputs, shapes):
+def _function_source(sm, name, args, arg_syms, outputs, shapes, pre=None):
     """Python source of `def name(*args)` returning numpy arrays of the given shapes.
 
     ``arg_syms`` is a list of symbol sequences, one per argument (unpacked from the arrays);
-    ``outputs`` is a list of flat expression lists, one per returned array."""
+    ``outputs`` is a list of flat expression lists, one per returned array; ``pre`` an optional
+    list of (symbol, expression) evaluated first (the contact forces)."""
     from sympy.printing.pycode import PythonCodePrinter
 
     printer = PythonCodePrinter({"fully_qualified_modules": True, "standard": "python3"})
-    flat = [e for group in outputs for e in group]
-    repls, reduced = sm.cse(flat, symbols=sm.numbered_symbols("x"), order="none")
     lines = [f"def {name}({', '.join(args)}):"]
     for arg, syms in zip(args, arg_syms):
         lines.append(f"    {', '.join(str(s) for s in syms)}, = {arg}")
+    if pre:
+        repls, reduced = sm.cse([e for _, e in pre], symbols=sm.numbered_symbols("y"),
+                                order="none")
+        for sym, expr in repls:
+            lines.append(f"    {sym} = {printer.doprint(expr)}")
+        for (sym, _), expr in zip(pre, reduced):
+            lines.append(f"    {sym} = {printer.doprint(expr)}")
+    flat = [e for group in outputs for e in group]
+    repls, reduced = sm.cse(flat, symbols=sm.numbered_symbols("x"), order="none")
     for sym, expr in repls:
         lines.append(f"    {sym} = {printer.doprint(expr)}")
     k = 0
@@ -404,11 +439,14 @@ def generate_source() -> str:
         f"TRUNK_INPUTS = {trunk_input_names()!r}",
         _function_source(sm, "mass_matrix_forcing", base + ["tau", "x0"],
                          base_syms + [d["tau"], d["x0"]],
-                         [list(d["M"]), list(d["F"])], [(n, n), (n,)]),
+                         [list(d["M"]), list(d["F"])], [(n, n), (n,)],
+                         pre=list(zip(d["R"], d["contact_law"]))),
+        _function_source(sm, "contact_forces", base + ["x0"], base_syms + [d["x0"]],
+                         [list(d["contact_law"])], [(len(CONTACT_POINTS), 2)]),
         _function_source(sm, "energy", base, base_syms, [[d["KE"], d["PE"]]], [(2,)]),
         _function_source(sm, "contact_kinematics", base, base_syms, [list(d["contact"])],
                          [(len(CONTACT_POINTS), 4)]),
-        _function_source(sm, "centre_of_mass", base, base_syms, [list(d["com"])], [(2,)]),
+        _function_source(sm, "momentum", base, base_syms, [list(d["momentum"])], [(5,)]),
     ]
     t2 = time.perf_counter()
     parts.append(f"DERIVE_SECONDS = {t1 - t0:.1f}\nCODEGEN_SECONDS = {t2 - t1:.1f}")

@@ -57,6 +57,9 @@ def constants_from_bowler(data: dict) -> dict[str, float]:
     c["k_ball"] = data["ball"]["stiffness"]
     c["c_ball"] = data["ball"]["damping"]
     c["ball_from_wrist"] = data["ball"]["distance_from_wrist"]
+    # where the hand's reaction to the ball spring acts (see kane_model.py); (0, 0) = P17, the spec
+    c["ball_reaction_anchor"] = 0.0
+    c["ball_reaction_at_ball"] = 0.0
 
     for sym, name in [("la", "front_toes"), ("lb1", "front_foot"), ("lc", "front_shank"),
                       ("ld", "front_thigh"), ("lf", "front_upper_arm"),
@@ -118,6 +121,7 @@ class OracleModel:
             self.constants.update(constants)
         self.module = kane_model.load()
         self.p = np.array([self.constants[n] for n in kane_model.constant_names()])
+        self.frozen_trunk = None
 
     def with_constants(self, **changes) -> "OracleModel":
         """A copy with some constants replaced (e.g. damping or contact off)."""
@@ -125,10 +129,24 @@ class OracleModel:
         new.path, new.data, new.module = self.path, self.data, self.module
         new.constants = dict(self.constants, **changes)
         new.p = np.array([new.constants[n] for n in kane_model.constant_names()])
+        new.frozen_trunk = self.frozen_trunk
+        return new
+
+    def with_frozen_trunk(self, q3: float) -> "OracleModel":
+        """A copy whose six trunk functions are held at their values at q3 (zero derivatives).
+        Only then is the model invariant under a rigid rotation, so that the angular momentum
+        about the COM is conserved in flight."""
+        new = self.with_constants()
+        values = self.trunk_inputs(q3)
+        values[1::3] = 0.0
+        values[2::3] = 0.0
+        new.frozen_trunk = values
         return new
 
     def trunk_inputs(self, q3: float) -> np.ndarray:
         """Value, first and second q3-derivative of ARE, ASE, lr, ls, le, lsr at q3 (18,)."""
+        if self.frozen_trunk is not None:
+            return self.frozen_trunk.copy()
         out = []
         for name in kane_model.TRUNK_FUNCTIONS:
             table, offset = TRUNK_TABLES[name]
@@ -152,5 +170,14 @@ class OracleModel:
         """(6, 4): x, y, x', y' of P1, P2, P4, P22, P21, P20."""
         return self.module.contact_kinematics(q, u, self.p, self.trunk_inputs(q[2]))
 
-    def centre_of_mass(self, q, u):
-        return self.module.centre_of_mass(q, u, self.p, self.trunk_inputs(q[2]))
+    def contact_forces(self, q, u, x0):
+        """(6, 2): horizontal and vertical ground force on P1, P2, P4, P22, P21, P20 (N)."""
+        return self.module.contact_forces(q, u, self.p, self.trunk_inputs(q[2]), x0)
+
+    def momentum(self, q, u):
+        """(5,): COM x, y (m), linear momentum x, y (kg m/s), angular momentum about O (kg m2/s)."""
+        return self.module.momentum(q, u, self.p, self.trunk_inputs(q[2]))
+
+    def total_mass(self) -> float:
+        c = self.constants
+        return sum(c[f"m_{b}"] for b in kane_model.RIGID + kane_model.WOBBLING) + c["m_ball"]
