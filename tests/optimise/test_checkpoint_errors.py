@@ -11,6 +11,9 @@ import pytest
 from fastbowl.errors import InputError
 from fastbowl.optimise import minimize
 
+# Short SA runs on purpose: the "too few temperature stages" warning is expected here.
+pytestmark = pytest.mark.filterwarnings("ignore:max_evaluations=.*temperature stages:RuntimeWarning")
+
 
 def _sphere(x):
     return float(np.sum((x - 0.3) ** 2))

@@ -16,6 +16,9 @@ import pytest
 from fastbowl.optimise import minimize
 from optimise_testfuns import Rastrigin
 
+# Short SA runs on purpose: the "too few temperature stages" warning is expected here.
+pytestmark = pytest.mark.filterwarnings("ignore:max_evaluations=.*temperature stages:RuntimeWarning")
+
 HERE = Path(__file__).resolve().parent
 BIN = Path(sys.executable).parent
 

@@ -12,6 +12,9 @@ from fastbowl.cli import history
 from fastbowl.errors import InputError
 from fastbowl.optimise import minimize
 
+# Short SA runs on purpose: the "too few temperature stages" warning is expected here.
+pytestmark = pytest.mark.filterwarnings("ignore:max_evaluations=.*temperature stages:RuntimeWarning")
+
 
 def _parser():
     parser = argparse.ArgumentParser(prog="fastbowl")

@@ -18,6 +18,9 @@ import pytest
 from fastbowl.optimise import minimize
 from optimise_testfuns import SlowSphere
 
+# Short SA runs on purpose: the "too few temperature stages" warning is expected here.
+pytestmark = pytest.mark.filterwarnings("ignore:max_evaluations=.*temperature stages:RuntimeWarning")
+
 HERE = Path(__file__).resolve().parent
 BOUNDS = [(-1.0, 1.0)] * 3
 CASES = {

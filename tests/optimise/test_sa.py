@@ -22,6 +22,9 @@ from fastbowl.optimise import minimize
 from fastbowl.optimise.sa import SimulatedAnnealing
 from optimise_testfuns import Ellipsoid, Rastrigin, Rosenbrock
 
+# Short SA runs on purpose: the "too few temperature stages" warning is expected here.
+pytestmark = pytest.mark.filterwarnings("ignore:max_evaluations=.*temperature stages:RuntimeWarning")
+
 
 @pytest.mark.slow
 def test_sa_rotated_ellipsoid_10d():
@@ -126,3 +129,8 @@ def test_sa_bad_options(opt, value):
 
     with pytest.raises(InputError, match=opt):
         minimize(_sphere, [(-1, 1)] * 2, method="sa", seed=0, max_evaluations=10, **{opt: value})
+
+
+def test_sa_warns_when_the_budget_cannot_cool():
+    with pytest.warns(RuntimeWarning, match=r"only 0\.1 temperature stages of N_T\*N_S\*n = 18000"):
+        minimize(_sphere, [(-1, 1)] * 9, method="sa", seed=0, max_evaluations=2000, workers=1)

@@ -52,6 +52,9 @@ class Optimiser:
     def set_state(self, state: dict[str, Any]) -> None:
         raise NotImplementedError
 
+    def check_budget(self, budget: int | None) -> None:
+        """Warn when ``budget`` (max_evaluations) is too small for the method's own schedule."""
+
     def summary(self) -> dict[str, Any]:
         """A few human-readable numbers for the progress bar and history (e.g. temperature)."""
         return {}

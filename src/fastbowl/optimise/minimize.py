@@ -108,6 +108,7 @@ def minimize(
     if options.get("x0") is not None:
         unit_options["x0"] = _x0_to_unit(problem, options["x0"])
     opt = cls(problem.n, int(seed), unit_options)
+    opt.check_budget(budget)
     ident = {"method": method, "seed": int(seed), "options": _jsonable(options), **problem.fingerprint()}
 
     # Connect to a cluster before touching the checkpoint, so a bad address leaves no file behind.

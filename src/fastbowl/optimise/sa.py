@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -169,6 +170,15 @@ class SimulatedAnnealing(Optimiser):
         # shapes the speculation tree (efficiency), never the chain.
         cycles = self.t_block // self.n
         return min(0.98, max(0.02, (self.nacp[h] + 1.0) / (cycles + 2.0)))
+
+    def check_budget(self, budget):
+        stage = self.n_t * self.block  # evaluations per temperature (serial chain)
+        if budget is not None and budget < 10 * stage:
+            warnings.warn(
+                f"max_evaluations={budget} allows only {budget / stage:.1f} temperature stages of "
+                f"N_T*N_S*n = {stage} evaluations; Corana's schedule cools by r_T={self.options['r_t']} "
+                "per stage and needs tens of them: pass a smaller n_t (or a larger budget)",
+                RuntimeWarning, stacklevel=3)
 
     # -- ask / tell --------------------------------------------------------------------------
     def ask(self, budget):
