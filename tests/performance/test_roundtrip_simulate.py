@@ -1,4 +1,5 @@
-"""Round trip through the real simulator: simulate → write C3D (synth) → process.
+"""Round trip through the real simulator: simulate → write C3D (synth) → process (slow: the
+first simulate in a session compiles the numba kernel, 1-4 min on a shared machine; ~3 s warm).
 
 The built-in bowler in angle mode (every joint driven by the bowler file's histories; in torque
 mode without a torque history it does not release the ball). 0.5 mm marker noise, 5 N force
@@ -11,6 +12,8 @@ import numpy as np
 import pytest
 
 from conftest import cli
+
+pytestmark = pytest.mark.slow
 
 PRE = 0.05
 FRAME = 1 / 300
