@@ -218,3 +218,40 @@ def test_type_4_plate_with_calibration_matrix(tmp_path, synth_trial):
     got = plate_forces(read_c3d(str(f)))[0]
     assert got.type == 4
     np.testing.assert_allclose(got.force, ref.force, atol=0.05 * np.abs(ref.force).max() * 1e-3 + 1e-2)
+
+
+def test_ezc3d_applies_analog_scale_on_read(tmp_path, synth_trial):
+    """fastbowl relies on ezc3d returning (raw - OFFSET) x SCALE x GEN_SCALE: patch GEN_SCALE."""
+    import struct
+
+    import ezc3d
+
+    raw = bytearray(synth_trial.read_bytes())
+    k = raw.find(b"GEN_SCALE")
+    v = k + 9 + 2 + 1 + 1  # name, offset (2), type (1), ndims (1 = scalar 0)
+    assert struct.unpack("<f", raw[v:v + 4])[0] == 1.0
+    raw[v:v + 4] = struct.pack("<f", 2.0)
+    f = tmp_path / "gs.c3d"
+    f.write_bytes(bytes(raw))
+    a = ezc3d.c3d(str(synth_trial))["data"]["analogs"]
+    b = ezc3d.c3d(str(f))["data"]["analogs"]
+    np.testing.assert_allclose(b, 2.0 * a)
+
+
+def test_left_arm_bowler_mirrors_the_label_sides(tmp_path, kin, bowler):
+    """A left-arm bowler (right leg in front): synth writes R* front-leg labels; process reads them."""
+    import copy
+
+    from fastbowl.performance.pipeline import process_trial
+    from fastbowl.performance.synth import write_synthetic_c3d
+
+    lefty = copy.deepcopy(bowler.data)
+    lefty["meta"]["bowling_arm"] = "left"
+    lefty["meta"]["front_leg"] = "right"
+    f = tmp_path / "lefty.c3d"
+    info = write_synthetic_c3d(str(f), kin, front_leg="right", bowling_arm="left", seed=2)
+    assert "RKJC" in info["labels"][:6] and "LWJC" in info["labels"]
+    r = process_trial(str(f), lefty)
+    assert r["used"]["front_knee"] == "RKJC" and r["used"]["bowling_wrist"] == "LWJC"
+    est = r["splines"]["front_knee"](kin.time + 0.05)
+    assert np.degrees(np.max(np.abs(est - kin.joint_angles["front_knee"]))) < 0.05

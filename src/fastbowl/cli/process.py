@@ -21,6 +21,9 @@ def register(subparsers) -> None:
                    help="fill marker gaps up to this many frames by cubic interpolation (default 5; 0 = refuse gaps)")
     p.add_argument("--frames", help="analyse only marker frames FIRST:LAST (0-based, LAST excluded), "
                    "e.g. to drop frames after the ball has left the capture volume")
+    p.add_argument("--pseudo", choices=("cubic4", "mean2"), default="cubic4",
+                   help="spline error estimate: cubic4 (default, four adjacent frames) or mean2 (the "
+                   "thesis's literal two-frame mean; over-smooths fast joints); docs/performance.md")
     p.add_argument("--force-sign", choices=("auto", "as-is", "flip"), default="auto",
                    help="force channel sign: auto makes the loaded vertical force positive (default)")
     p.set_defaults(func=run)
@@ -44,7 +47,8 @@ def run(args: argparse.Namespace) -> int:
         frames = (a, b)
     bowler = load_bowler(args.bowler)
     opts = Options(markers=args.markers, up=args.up, direction=args.direction, plate=args.plate,
-                   max_gap=args.max_gap, force_sign=args.force_sign, frames=frames)
+                   max_gap=args.max_gap, force_sign=args.force_sign, frames=frames,
+                   pseudo=args.pseudo)
     r = process_trial(args.trial, bowler.data, opts)
     for w in r["trial"].warnings:
         print(f"fastbowl: warning: {args.trial}: {w}", file=sys.stderr)

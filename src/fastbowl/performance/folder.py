@@ -83,6 +83,7 @@ def summary(r: dict, bowler_name: str) -> dict:
                          "cutoff_from_fallback": co["vertical"].from_fallback},
         },
         "spline": {"method": "quintic smoothing spline, error-variance smoothing (thesis 5.6.1)",
+                   "pseudo_data": r.get("pseudo", "cubic4"),
                    "mean_residual_rad": res_rad,
                    "mean_residual_deg": {k: float(np.degrees(v)) for k, v in res_rad.items()
                                          if not k.endswith("_length")},

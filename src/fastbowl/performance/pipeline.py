@@ -187,7 +187,7 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
         "n_pre": n_pre, "v_ball": v_ball, "ball_rms": ball_rms,
         "ffc_angles": a_ffc, "ffc_velocities": w_ffc, "q_ffc": q, "qd_ffc": qd, "toe_ffc": toe,
         "direction_given": direction is not None, "up_given": opts.up is not None,
-        "frame_offset": offset,
+        "frame_offset": offset, "pseudo": opts.pseudo,
     }
 
 
