@@ -1,0 +1,5 @@
+import sys
+
+from fastbowl.cli import main
+
+sys.exit(main())
