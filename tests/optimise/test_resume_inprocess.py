@@ -57,11 +57,4 @@ def test_budget_extended_by_resume(tmp_path, name):
     assert first.nfev == 250
     longer = minimize(F, F.bounds, workers=1, max_evaluations=613, checkpoint=run, resume=True, **case)
     straight = minimize(F, F.bounds, workers=1, max_evaluations=613, **case)
-    if name == "sa-speculative":
-        # The first budget cut a speculation tree short (trees near a step adjustment are smaller
-        # than 5, so 250 is not a batch boundary): the extended run follows the same chain but
-        # speculates on other points from there, so only the common prefix is identical.
-        k = len(first.history)
-        assert longer.nfev == straight.nfev == 613 and longer.history[:k] == straight.history[:k]
-        return
     _same(longer, straight)

@@ -141,7 +141,9 @@ class SimulatedAnnealing(Optimiser):
         self.fstar: list[float] = []  # f at the end of every temperature stage
         self.stages = 0
         self._draws_for = -1
-        self._pending = None
+        self._pending = None  # the batch being scored: init rows or speculation-tree nodes
+        self._pending_points = None  # its points, shape (k, n)
+        self._pending_f: list[float] = []
 
     # -- the per-block random numbers: a function of (key, block index) only ------------------
     def _draws(self):
@@ -182,21 +184,32 @@ class SimulatedAnnealing(Optimiser):
 
     # -- ask / tell --------------------------------------------------------------------------
     def ask(self, budget):
-        if self.phase == "init":
-            rows = []
-            if self.options["x0"] is not None:
-                rows.append(np.asarray(self.options["x0"], dtype=float))
-            if self.options["T0"] is None:
-                m = self.options["t0_samples"] or max(10, 2 * self.n)
-                rows.extend(self.rng.random((m, self.n)))
-            elif not rows:
-                rows.append(np.full(self.n, 0.5))
-            batch = np.array(rows[: budget if budget is not None else len(rows)])
-            self._pending = batch
-            return batch
-        k = int(self.options["parallel_trials"])
-        if budget is not None:
-            k = min(k, budget)
+        if self._pending is None:
+            if self.phase == "init":
+                self._pending = self._pending_points = self._init_rows()
+            else:
+                self._pending = self._tree(int(self.options["parallel_trials"]))
+                self._pending_points = np.array([nd.point for nd in self._pending])
+            self._pending_f = []
+        # A batch is built whole, whatever the budget, and may be scored in pieces (a budget cut,
+        # then a resume with a larger one), so the run is the same as if it had been scored at once.
+        start = len(self._pending_f)
+        stop = len(self._pending_points) if budget is None else min(len(self._pending_points), start + budget)
+        return self._pending_points[start:stop]
+
+    def _init_rows(self) -> np.ndarray:
+        rows = []
+        if self.options["x0"] is not None:
+            rows.append(np.asarray(self.options["x0"], dtype=float))
+        if self.options["T0"] is None:
+            m = self.options["t0_samples"] or max(10, 2 * self.n)
+            rows.extend(self.rng.random((m, self.n)))
+        elif not rows:
+            rows.append(np.full(self.n, 0.5))
+        return np.array(rows)
+
+    def _tree(self, k: int) -> list[_Node]:
+        """The k most probable next trials of the chain (k = 1: just the next trial)."""
         max_depth = self.block - self.t_block
         nodes: list[_Node] = []
         heap = [(-1.0, 0, -1, 0, self.x)]  # (-path probability, tie, parent, outcome, base point)
@@ -214,16 +227,20 @@ class SimulatedAnnealing(Optimiser):
                 heapq.heappush(heap, (negp * (1.0 - pa), tie, len(nodes) - 1, 0, base))
                 heapq.heappush(heap, (negp * pa, tie + 1, len(nodes) - 1, 1, node.point))
                 tie += 2
-        self._pending = nodes
-        return np.array([nd.point for nd in nodes])
+        return nodes
 
     def tell(self, u, f):
-        f = np.asarray(f, dtype=float)
         self.step_closed = False
-        if self.phase == "init":
-            self._tell_init(np.asarray(u, dtype=float), f)
+        self._pending_f.extend(np.asarray(f, dtype=float).tolist())
+        if len(self._pending_f) < len(self._pending_points):
             return
-        nodes, self._pending = self._pending, None
+        f = np.array(self._pending_f)
+        nodes, points = self._pending, self._pending_points
+        self._pending = self._pending_points = None
+        self._pending_f = []
+        if self.phase == "init":
+            self._tell_init(points, f)
+            return
         metropolis, _, _ = self._draws()
         i = 0
         while i is not None:
@@ -286,7 +303,8 @@ class SimulatedAnnealing(Optimiser):
 
     # -- checkpoint ----------------------------------------------------------------------------
     _FIELDS = ("key", "phase", "x", "f", "xopt", "fopt", "v", "T", "j", "t_block", "blocks",
-               "blocks_at_T", "nacp", "fstar", "stages", "stop_reason")
+               "blocks_at_T", "nacp", "fstar", "stages", "stop_reason", "_pending", "_pending_points",
+               "_pending_f")
 
     def get_state(self):
         state = {k: getattr(self, k) for k in self._FIELDS}
@@ -298,7 +316,6 @@ class SimulatedAnnealing(Optimiser):
             setattr(self, k, state[k])
         set_rng_state(self.rng, state["rng"])
         self._draws_for = -1
-        self._pending = None
 
     def summary(self):
         return {"T": self.T, "stage": self.stages, "step": float(np.mean(self.v))}
