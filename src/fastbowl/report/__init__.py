@@ -1,0 +1,1 @@
+"""Figures and animations of simulations (at the edge: physics never imports this)."""

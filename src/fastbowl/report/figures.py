@@ -1,0 +1,209 @@
+"""PNG figures of a simulation: stick-figure filmstrip, joint angles, ground reaction forces,
+and for torque-driven runs joint torques and activations, plus a GIF animation.
+
+Like the thesis's Figures 7.5/8.5 (filmstrip), 8.7-8.9 (angles, torques, activations) and 8.11
+(ground reaction force).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+#: lines of the stick figure (point names of SimulationResult.points)
+STICK = (
+    ("front_toe", "front_mtp", "front_ankle", "front_knee", "front_hip"),
+    ("front_mtp", "front_heel", "front_ankle"),
+    ("front_hip", "back_hip"),
+    ("hip_centre", "shoulder_centre", "head_top"),
+    ("front_shoulder", "bowling_shoulder"),
+    ("front_shoulder", "front_elbow", "front_hand"),
+    ("bowling_shoulder", "bowling_elbow", "bowling_wrist", "bowling_hand_end"),
+    ("back_hip", "back_knee", "back_ankle", "back_mtp", "back_toe"),
+    ("back_mtp", "back_heel", "back_ankle"),
+)
+BOWLING = {("bowling_shoulder", "bowling_elbow", "bowling_wrist", "bowling_hand_end")}
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _draw(ax, pts, i, alpha=1.0):
+    for line in STICK:
+        xy = np.array([pts[n][i] for n in line])
+        colour = "tab:red" if line in BOWLING else "k"
+        ax.plot(xy[:, 0], xy[:, 1], "-", color=colour, lw=1.6, alpha=alpha, solid_capstyle="round")
+    b = pts["ball"][i]
+    ax.plot(b[0], b[1], "o", color="tab:orange", ms=4, alpha=alpha)
+
+
+def _end_index(result):
+    t_end = result.release_time if result.release_time is not None else result.time[-1]
+    return max(1, int(np.searchsorted(result.time, t_end + 1e-12)))
+
+
+def filmstrip(result, path: Path, frames: int = 8) -> None:
+    plt = _plt()
+    n_end = _end_index(result)
+    idx = np.linspace(0, n_end - 1, frames).round().astype(int)
+    pts = result.points
+    allx = np.concatenate([pts[n][:n_end, 0] for n in pts])
+    ally = np.concatenate([pts[n][:n_end, 1] for n in pts])
+    fig, axes = plt.subplots(1, frames, figsize=(2.0 * frames, 3.6), sharey=True)
+    for ax, i in zip(axes, idx):
+        _draw(ax, pts, i)
+        cx = pts["hip_centre"][i, 0]
+        ax.set_xlim(cx - 1.0, cx + 1.0)
+        ax.set_ylim(min(-0.05, ally.min() - 0.05), ally.max() + 0.1)
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        ax.set_aspect("equal")
+        ax.set_title(f"{1000 * result.time[i]:.0f} ms", fontsize=9)
+        ax.set_xticks([])
+    axes[0].set_ylabel("height (m)")
+    title = f"{result.model.name} - {result.mode}-driven"
+    if result.release_time is not None:
+        title += f"; release at {1000 * result.release_time:.0f} ms, ball {result.summary['ball_release_speed_mps']:.1f} m/s"
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def joint_angles(result, path: Path, joints=None) -> None:
+    plt = _plt()
+    n_end = _end_index(result)
+    t = 1000 * result.time[:n_end]
+    joints = joints or [j for j in result.joint_angles if j != "trunk"]
+    cols = 4
+    rows = math.ceil((len(joints) + 1) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.2 * rows), sharex=True)
+    axes = np.atleast_1d(axes).ravel()
+    for ax, j in zip(axes, ["trunk"] + list(joints)):
+        ax.plot(t, np.degrees(result.joint_angles[j][:n_end]), color="tab:blue")
+        ax.set_title(j.replace("_", " ") + (" (driven)" if j in result.driven else ""), fontsize=9)
+        ax.tick_params(labelsize=8)
+    for ax in axes[len(joints) + 1:]:
+        ax.axis("off")
+    for ax in axes[-cols:]:
+        ax.set_xlabel("time (ms)", fontsize=8)
+    fig.suptitle("joint angles (deg, thesis anatomical convention)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def joint_torques(result, path: Path) -> None:
+    plt = _plt()
+    n_end = _end_index(result)
+    t = 1000 * result.time[:n_end]
+    joints = list(result.joint_torques)
+    cols = 4
+    rows = math.ceil(len(joints) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.2 * rows), sharex=True)
+    axes = np.atleast_1d(axes).ravel()
+    for ax, j in zip(axes, joints):
+        ax.plot(t, result.joint_torques[j][:n_end], color="tab:green")
+        ax.axhline(0, color="0.7", lw=0.6)
+        ax.set_title(j.replace("_", " ") + (" (driving)" if j in result.driven else ""), fontsize=9)
+        ax.tick_params(labelsize=8)
+    for ax in axes[len(joints):]:
+        ax.axis("off")
+    fig.suptitle("joint torques (Nm, generalised: positive increases the Autolev joint angle)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def ground_reaction(result, path: Path) -> None:
+    plt = _plt()
+    n_end = _end_index(result)
+    t = 1000 * result.time[:n_end]
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.2), sharex=True)
+    for k, (ax, comp) in enumerate(zip(axes, ("horizontal", "vertical"))):
+        for name, style in (("front_toe", ":"), ("front_mtp", "--"), ("front_heel", "-.")):
+            ax.plot(t, result.grf[name][:n_end, k], style, lw=1, label=name.replace("front_", ""))
+        ax.plot(t, result.grf["front_total"][:n_end, k], "k-", lw=1.8, label="total")
+        ax.set_title(f"front foot {comp} force", fontsize=10)
+        ax.set_xlabel("time (ms)")
+        ax.set_ylabel("N")
+    axes[1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def activations(result, path: Path) -> None:
+    acts = getattr(result, "activations", None)
+    if not acts:
+        return
+    plt = _plt()
+    n_end = _end_index(result)
+    t = 1000 * result.time[:n_end]
+    names = list(acts)
+    cols = 4
+    rows = math.ceil(len(names) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.0 * rows), sharex=True, sharey=True)
+    axes = np.atleast_1d(axes).ravel()
+    for ax, n in zip(axes, names):
+        ax.plot(t, acts[n][:n_end], color="tab:purple")
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_title(n.replace("_", " "), fontsize=8)
+        ax.tick_params(labelsize=7)
+    for ax in axes[len(names):]:
+        ax.axis("off")
+    fig.suptitle("activation levels", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def animation(result, path: Path, fps: int = 25) -> None:
+    """Stick-figure GIF of the delivery (real time slowed 20x)."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    plt = _plt()
+    n_end = _end_index(result)
+    step = max(1, int(round(0.002 / max(result.time[1] - result.time[0], 1e-9))))
+    idx = list(range(0, n_end, step))
+    pts = result.points
+    fig, ax = plt.subplots(figsize=(5, 4))
+    xs = np.concatenate([pts[n][:n_end, 0] for n in pts])
+    ys = np.concatenate([pts[n][:n_end, 1] for n in pts])
+
+    def frame(k):
+        ax.clear()
+        i = idx[k]
+        _draw(ax, pts, i)
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        ax.set_xlim(xs.min() - 0.2, xs.max() + 0.2)
+        ax.set_ylim(min(-0.05, ys.min() - 0.05), ys.max() + 0.1)
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {1000 * result.time[i]:.0f} ms")
+
+    anim = FuncAnimation(fig, frame, frames=len(idx))
+    anim.save(path, writer=PillowWriter(fps=fps))
+    plt.close(fig)
+
+
+def write_figures(result, folder: Path) -> list[Path]:
+    folder = Path(folder)
+    out = []
+    for name, fn in (("filmstrip.png", filmstrip), ("joint_angles.png", joint_angles),
+                     ("joint_torques.png", joint_torques), ("ground_reaction.png", ground_reaction)):
+        fn(result, folder / name)
+        out.append(folder / name)
+    if getattr(result, "activations", None):
+        activations(result, folder / "activations.png")
+        out.append(folder / "activations.png")
+    if result.mode == "torque":
+        animation(result, folder / "delivery.gif")
+        out.append(folder / "delivery.gif")
+    return out
