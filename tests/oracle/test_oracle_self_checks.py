@@ -149,7 +149,11 @@ def test_flight_parabola_and_angular_momentum(oracle):
     # the pelvis/shoulder orientation and the segment lengths are functions of the ABSOLUTE trunk
     # angle q3, which breaks rotational invariance: hold them at their q3(0) values here
     model = _central_ball_spring(_no_contact(oracle)).with_frozen_trunk(q0[IDX["q3"]])
-    ts, qs, us = _integrate(model, q0, u0, tau, 0.05)
+    # ~10 Nm torques, none at the MTPs (their 1e-4 kg m2 toes would spin up and cost steps);
+    # the dampers make the problem stiff for DOP853, hence the short 0.02 s
+    tau = 0.1 * tau
+    tau[[kane_model.JOINTS.index("q21"), kane_model.JOINTS.index("AXM")]] = 0.0
+    ts, qs, us = _integrate(model, q0, u0, tau, 0.02)
     mass, g = model.total_mass(), model.constants["g"]
     mom = np.array([model.momentum(q, u) for q, u in zip(qs, us)])
     c0, v0 = mom[0, :2], mom[0, 2:4] / mass
