@@ -217,6 +217,8 @@ def test_type_4_plate_with_calibration_matrix(tmp_path, synth_trial):
     ref = plate_forces(read_c3d(str(synth_trial)))[0]
     got = plate_forces(read_c3d(str(f)))[0]
     assert got.type == 4
+    theirs = ezc3d.c3d(str(f), extract_forceplat_data=True)["data"]["platform"][0]["force"].T
+    np.testing.assert_allclose(got.force, theirs, atol=1e-6)  # ezc3d's own type-4 handling agrees
     np.testing.assert_allclose(got.force, ref.force, atol=0.05 * np.abs(ref.force).max() * 1e-3 + 1e-2)
 
 
