@@ -49,34 +49,3 @@ def processed(synth_trial, bowler):
 
     return process_trial(str(synth_trial), bowler.data)
 
-
-def cli(argv: list[str]) -> int:
-    """Run ``fastbowl ARGV`` in-process; returns the exit status.
-
-    Uses ``fastbowl.cli.main``. While another engineer's command module listed in
-    COMMAND_MODULES is not there yet (the CLI cannot build), it falls back to a parser with only
-    this part's commands and the same error handling as ``main``.
-    """
-    import argparse
-    import importlib
-
-    from fastbowl import cli as fcli
-
-    try:
-        for name in fcli.COMMAND_MODULES:
-            importlib.import_module(f"fastbowl.cli.{name}")
-    except ModuleNotFoundError:
-        parser = argparse.ArgumentParser(prog="fastbowl")
-        sub = parser.add_subparsers(dest="command", required=True)
-        for name in ("c3d_info", "process", "fourier", "synth"):
-            try:
-                importlib.import_module(f"fastbowl.cli.{name}").register(sub)
-            except ModuleNotFoundError:
-                pass
-        args = parser.parse_args(argv)
-        try:
-            return int(args.func(args) or 0)
-        except fcli.InputError as exc:
-            print(f"fastbowl: error: {exc}", file=sys.stderr)
-            return 2
-    return fcli.main(argv)

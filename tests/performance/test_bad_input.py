@@ -12,7 +12,8 @@ import ezc3d
 import numpy as np
 import pytest
 
-from conftest import cli, kinematic_result
+from kinematic_trial import kinematic_result
+from perf_cli import cli
 from fastbowl.errors import InputError
 from fastbowl.performance.c3d_read import read_c3d
 

@@ -12,7 +12,7 @@ import ezc3d
 import numpy as np
 import pytest
 
-from conftest import cli as main
+from perf_cli import cli as main
 from fastbowl.performance.c3d_read import read_c3d
 from fastbowl.performance.forceplates import first_above, plate_forces
 from fastbowl.performance.info import c3d_info

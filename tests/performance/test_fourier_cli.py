@@ -10,7 +10,8 @@ import tomllib
 
 import numpy as np
 
-from conftest import cli, kinematic_result
+from kinematic_trial import kinematic_result
+from perf_cli import cli
 from fastbowl.bowler import validate
 from fastbowl.performance.fourier import FourierFit
 from fastbowl.performance.synth import write_synthetic_c3d

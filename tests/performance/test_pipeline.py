@@ -12,7 +12,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import cli
+from perf_cli import cli
 from fastbowl.performance.angles import JOINTS
 from fastbowl.performance.folder import read_folder, write_folder
 

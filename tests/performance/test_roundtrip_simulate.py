@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import cli
+from perf_cli import cli
 
 pytestmark = pytest.mark.slow
 
