@@ -18,6 +18,7 @@ import os
 import statistics
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -68,6 +69,8 @@ def _rate(workers, evals, repeats):
 
 
 def main() -> None:
+    # Short SA runs on purpose (this times the engine, not the annealing schedule).
+    warnings.filterwarnings("ignore", message="max_evaluations=.*temperature stages", category=RuntimeWarning)
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--quick", action="store_true", help="fewer evaluations (a smoke run)")
