@@ -31,7 +31,7 @@ def test_history_summarises_a_run(tmp_path, capsys):
     run = tmp_path / "fit.sqlite"
 
     def scored(x):
-        return float(np.sum((x - 0.25) ** 2)), {"rms": float(abs(x[0]))}
+        return float(np.sum((x - 0.25) ** 2)), {"rms": float(abs(x[0])), "unused": float("inf")}
 
     r = minimize(scored, [(-1, 1)] * 3, method="ga", seed=0, max_evaluations=500, workers=1, population=20,
                  checkpoint=run)
@@ -41,7 +41,7 @@ def test_history_summarises_a_run(tmp_path, capsys):
     assert len(table) == 5 and int(table[-1][0]) == r.nit and float(table[-1][3]) == pytest.approx(r.fun)
     best = json.loads((tmp_path / "fit-best.json").read_text())
     assert best["x"] == r.x.tolist() and best["fun"] == r.fun and best["nfev"] == 500
-    assert best["components"] == r.components and best["method"] == "ga"
+    assert best["components"] == {"rms": r.components["rms"], "unused": None} and best["method"] == "ga"
     png = (tmp_path / "fit-history.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     assert not (tmp_path / "fit.sqlite-wal").exists()  # the run file is one self-contained file

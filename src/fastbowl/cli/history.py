@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
         "x": json.loads(x_json),
         "fun": score if math.isfinite(score) else None,
         "evaluation": eval_id,
-        "components": json.loads(comps) if comps else None,
+        "components": _finite(json.loads(comps)) if comps else None,
         "method": problem.get("method"),
         "seed": problem.get("seed"),
         "bounds": [list(b) for b in zip(problem.get("low", []), problem.get("high", []))],
@@ -78,6 +78,17 @@ def run(args: argparse.Namespace) -> int:
         _plot(steps, png, f"{problem.get('method')} seed {problem.get('seed')}: {path.name}")
         print(f"plot: {png}")
     return 0
+
+
+def _finite(obj):
+    """Non-finite numbers (a failed component) as null, so the JSON is strict."""
+    import math
+
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    return obj
 
 
 def _thin(steps, limit):

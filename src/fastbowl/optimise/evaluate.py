@@ -29,6 +29,8 @@ def normalise(ret) -> Score:
             raise TypeError(f"fun must return a float or (float, dict), got a tuple of {len(ret)}")
         ret, comps = ret
     try:
+        if isinstance(ret, (str, bytes)):
+            raise TypeError
         score = float(ret)
     except (TypeError, ValueError):
         raise TypeError(f"fun must return a float or (float, dict), got {type(ret).__name__}") from None
@@ -46,12 +48,9 @@ def _plain(v):
         return str(v)
 
 
-def score_one(fun: Callable, x: np.ndarray) -> Score:
-    return normalise(fun(x))
-
-
 def score_chunk(fun: Callable, xs: list) -> list[Score]:
-    return [normalise(fun(x)) for x in xs]
+    # A copy each: a fun that changes its argument in place must not change the stored point.
+    return [normalise(fun(np.array(x, dtype=float))) for x in xs]
 
 
 def default_workers() -> int:
