@@ -104,3 +104,40 @@ def test_ctrl_c_stops_workers_and_leaves_a_resumable_run(tmp_path):
     resumed = minimize(SlowSphere(), BOUNDS, workers=1, checkpoint=path, resume=True, **case)
     _same(resumed, minimize(SlowSphere(), BOUNDS, workers=1, **case))
     assert os.path.getsize(path) > 0
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"  # a zombie has ended; only its parent's reaping is left
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_sigkill_leaves_no_worker_processes(tmp_path):
+    proc = _start(tmp_path / "run.sqlite", CASES["ga"], workers=2, delay=0.005)
+    _wait_for_steps(proc, tmp_path / "run.sqlite", 2)
+    workers = _children(proc.pid)
+    assert len(workers) >= 2
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(30)
+    t_end = time.monotonic() + 20
+    while any(_alive(w) for w in workers) and time.monotonic() < t_end:
+        time.sleep(0.05)
+    left = [w for w in workers if _alive(w)]
+    for w in left:  # never leave them behind, even when the test fails
+        os.kill(w, signal.SIGKILL)
+    assert not left, "worker processes outlived their parent"

@@ -81,15 +81,43 @@ class SerialEvaluator:
 _WORKER_FUN: Callable | None = None
 
 
-def _init_worker(payload: bytes):
+def _init_worker(payload: bytes, parent: int):
     import signal
 
     import cloudpickle
 
     # Ctrl-C is the parent's to handle (it stops the pool); workers would only print tracebacks.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent(parent)
     global _WORKER_FUN
     _WORKER_FUN = cloudpickle.loads(payload)
+
+
+def _die_with_parent(parent: int):
+    """End this worker when the parent dies (SIGKILL leaves no chance to stop the pool): the
+    kernel's parent-death signal on Linux, else a thread watching the parent's pid."""
+    import signal
+
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        PR_SET_PDEATHSIG = 1
+        if libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0:
+            if os.getppid() != parent:  # the parent died before the signal was armed
+                os._exit(1)
+            return
+    except (OSError, AttributeError):
+        pass
+    import threading
+    import time
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
 
 
 def _worker_chunk(xs: list) -> list[Score]:
@@ -125,7 +153,8 @@ class ProcessEvaluator:
             return
         methods = multiprocessing.get_all_start_methods()
         ctx = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-        self._pool = ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=_init_worker, initargs=(payload,))
+        self._pool = ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=_init_worker,
+                                         initargs=(payload, os.getpid()))
 
     def __call__(self, X: np.ndarray) -> list[Score]:
         xs = list(X)
