@@ -8,8 +8,8 @@ The algorithm, in the unit cube [0, 1]^n:
 
 * From the current point x, a trial point moves one coordinate h at a time, cyclically:
   ``x'_h = x_h + r * v_h`` with r uniform in [-1, 1] and v the step vector. A trial outside the
-  box is drawn again (Corana's "return to step 1"; after 8 misses it is drawn uniformly on
-  [0, 1], as in Goffe et al. 1994, so a step can never loop).
+  box is drawn again (Corana's "return to step 1"); after 8 misses the coordinate is drawn
+  uniformly on [0, 1] (what Goffe et al. 1994 do at once), so a trial can never loop.
 * Metropolis test: accept if ``f' <= f``, else with probability ``exp(-(f' - f) / T)``.
 * After ``n_s`` cycles through all coordinates (N_S = 20) every step length is adjusted from
   its acceptance ratio a_h = accepted_h / N_S so that about half of the moves are accepted:
@@ -36,7 +36,8 @@ then follows the outcomes through the tree and the points off its path are waste
 chain is therefore *identical* for any k: only the number of evaluations spent differs (the
 wasted ones count towards ``nfev`` and ``max_evaluations``). Since Corana keeps the acceptance
 ratio near 0.5, speculation gains roughly log2(k) + 1 chain steps per batch; SA is sequential at
-heart. Speculation never crosses a step adjustment, where v changes.
+heart. Speculation never crosses a step adjustment, where v changes. A batch cut short by the
+budget is kept in the state and finished first when the run is resumed with a larger budget.
 """
 
 from __future__ import annotations
