@@ -202,13 +202,17 @@ class DaskEvaluator:
             raise InputError("fastbowl.optimise.minimize", "scheduler",
                              f"cannot connect to the Dask scheduler {scheduler!r} ({exc})") from None
         self.workers = max(1, sum(self.client.nthreads().values()))
+        self._fun_future = None
 
     def __call__(self, X: np.ndarray) -> list[Score]:
         xs = list(X)
         size = max(1, math.ceil(len(xs) / (2 * self.workers)))
         chunks = [xs[i : i + size] for i in range(0, len(xs), size)]
+        if self._fun_future is None:
+            # Sent once to every worker, not with every task (fun may carry a whole model).
+            self._fun_future = self.client.scatter(self.fun, broadcast=True, hash=False)
         # pure=False: two identical points are still two evaluations (nfev counts calls).
-        futures = self.client.map(score_chunk, [self.fun] * len(chunks), chunks, pure=False)
+        futures = self.client.map(score_chunk, [self._fun_future] * len(chunks), chunks, pure=False)
         out: list[Score] = []
         for part in self.client.gather(futures):
             out.extend(part)
