@@ -17,7 +17,7 @@ from fastbowl.optimise import minimize
 from optimise_testfuns import Rastrigin
 
 # Short SA runs on purpose: the "too few temperature stages" warning is expected here.
-pytestmark = pytest.mark.filterwarnings("ignore:max_evaluations=.*temperature stages:RuntimeWarning")
+pytestmark = [pytest.mark.timeout(300), pytest.mark.filterwarnings("ignore:max_evaluations=.*temperature stages:RuntimeWarning")]  # a hung subprocess must not hang the suite
 
 HERE = Path(__file__).resolve().parent
 BIN = Path(sys.executable).parent

@@ -19,7 +19,7 @@ from fastbowl.optimise import minimize
 from optimise_testfuns import SlowSphere
 
 # Short SA runs on purpose: the "too few temperature stages" warning is expected here.
-pytestmark = pytest.mark.filterwarnings("ignore:max_evaluations=.*temperature stages:RuntimeWarning")
+pytestmark = [pytest.mark.timeout(300), pytest.mark.filterwarnings("ignore:max_evaluations=.*temperature stages:RuntimeWarning")]  # a hung subprocess must not hang the suite
 
 HERE = Path(__file__).resolve().parent
 BOUNDS = [(-1.0, 1.0)] * 3
