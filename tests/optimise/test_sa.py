@@ -72,14 +72,26 @@ def test_sa_repeatable_same_seed_identical_other_seed_differs():
     assert a.fun != c.fun
 
 
-def test_sa_speculation_follows_the_same_chain():
-    """A speculation tree of 5 points per batch gives exactly Corana's serial chain, at a cost."""
+def _chain(run):
+    """The SA chain's own state in a run file: (x_opt, f_opt, trials, temperature, stages)."""
+    import pickle
+    import sqlite3
+
+    con = sqlite3.connect(run)
+    state = pickle.loads(con.execute("SELECT blob FROM state").fetchone()[0])["optimiser"]
+    con.close()
+    return state["xopt"].tolist(), state["fopt"], state["j"], state["T"], state["stages"]
+
+
+def test_sa_speculation_follows_the_same_chain(tmp_path):
+    """A speculation tree of 5 points per batch walks exactly Corana's serial chain, at a cost."""
     kw = dict(method="sa", seed=3, workers=1, n_t=3)
-    serial = minimize(_sphere, [(-1, 1)] * 4, parallel_trials=1, **kw)
-    spec = minimize(_sphere, [(-1, 1)] * 4, parallel_trials=5, **kw)
-    assert serial.success and spec.success
-    assert np.array_equal(serial.x, spec.x) and serial.fun == spec.fun and serial.nit == spec.nit
+    serial = minimize(_sphere, [(-1, 1)] * 4, parallel_trials=1, checkpoint=tmp_path / "1.sqlite", **kw)
+    spec = minimize(_sphere, [(-1, 1)] * 4, parallel_trials=5, checkpoint=tmp_path / "5.sqlite", **kw)
+    assert serial.success and spec.success and serial.nit == spec.nit
+    assert _chain(tmp_path / "1.sqlite") == _chain(tmp_path / "5.sqlite")
     assert spec.nfev > serial.nfev
+    assert spec.fun <= serial.fun  # the best evaluated point: speculation can only add to it
 
 
 def test_sa_process_pool_matches_serial():

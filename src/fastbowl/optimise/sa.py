@@ -33,8 +33,10 @@ how it is evaluated. With ``parallel_trials = k > 1`` each batch is a speculatio
 points — the most probable continuations of the chain (branching on "accepted" / "rejected", with
 the acceptance probabilities estimated from the current counts) — evaluated together; the chain
 then follows the outcomes through the tree and the points off its path are wasted. The accepted
-chain is therefore *identical* for any k: only the number of evaluations spent differs (the
-wasted ones count towards ``nfev`` and ``max_evaluations``). Since Corana keeps the acceptance
+chain is therefore *identical* for any k; what differs is the number of evaluations spent (the
+wasted ones count towards ``nfev`` and ``max_evaluations``) and, possibly, the result: it is the
+best point *evaluated*, and a wasted speculative point can score better than the chain's best
+(so with k > 1 the result is as good or better; for a given k it is deterministic). Since Corana keeps the acceptance
 ratio near 0.5, speculation gains roughly log2(k) + 1 chain steps per batch; SA is sequential at
 heart. Speculation never crosses a step adjustment, where v changes. A batch cut short by the
 budget is kept in the state and finished first when the run is resumed with a larger budget.
