@@ -66,3 +66,16 @@ def test_history_help(capsys):
     with pytest.raises(SystemExit) as exc:
         _parser().parse_args(["history", "--help"])
     assert exc.value.code == 0 and "RUN.sqlite" in capsys.readouterr().out
+
+
+def test_through_the_fastbowl_command(tmp_path, capsys):
+    """The registered command: ``fastbowl history``; bad input exits 2 with a one-line error."""
+    from fastbowl.cli import main
+
+    run = tmp_path / "r.sqlite"
+    minimize(lambda x: float(x[0] ** 2), [(-1, 1)], method="ga", seed=0, max_evaluations=60, workers=1,
+             population=10, checkpoint=run)
+    assert main(["history", str(run), "--no-plot"]) == 0
+    assert '"nfev": 60' in capsys.readouterr().out
+    assert main(["history", str(tmp_path / "missing.sqlite")]) == 2
+    assert "fastbowl: error:" in capsys.readouterr().err
