@@ -265,14 +265,21 @@ def derive():
     springs = [("P3", "P23", "wc"), ("P5", "P24", "wc"), ("P5", "P25", "wd"), ("P6", "P26", "wd"),
                ("P7", "P31", "we"), ("P9", "P32", "we"), ("P19", "P27", "wl"), ("P18", "P28", "wl"),
                ("P18", "P29", "wk"), ("P8", "P30", "wk")]
+    # The scalar -(k s^2 + c (r.r')/s^2) enters Kane's method as a symbol and its law is
+    # evaluated first in the generated code (smaller trees; and at s = 0, where s' is undefined,
+    # the damping part is taken as 0 -- the elastic part vanishes there anyway).
     spring_energy = 0
-    for rigid_pt, wob_pt, w in springs:
+    spring_syms, spring_laws = [], []
+    for n_spring, (rigid_pt, wob_pt, w) in enumerate(springs, start=1):
         r = pos[wob_pt] - pos[rigid_pt]
         rx, ry = r.dot(N.x), r.dot(N.y)
         vx = points[wob_pt].vel(N).dot(N.x) - points[rigid_pt].vel(N).dot(N.x)
         vy = points[wob_pt].vel(N).dot(N.y) - points[rigid_pt].vel(N).dot(N.y)
         s2 = rx**2 + ry**2
-        scale = -(P[f"kw_{w}"] * s2 + P[f"cw_{w}"] * (rx * vx + ry * vy) / s2)
+        scale = sm.Symbol(f"W_{n_spring}", real=True)
+        spring_syms.append(scale)
+        spring_laws.append(-(P[f"kw_{w}"] * s2 + sm.Piecewise(
+            (P[f"cw_{w}"] * (rx * vx + ry * vy) / s2, s2 > 0), (0, True))))
         force = scale * (rx * N.x + ry * N.y)
         loads.append((points[wob_pt], force))
         loads.append((points[rigid_pt], -force))
@@ -361,15 +368,17 @@ def derive():
         ry = sm.Piecewise((push, sm.And(delta > 0, push > 0)), (0, True))
         rx = (-P[f"kh_{name}"] * (x - x0[i]) - P[f"ch_{name}"] * xd) * ry
         law += [rx, ry]
+    spring_laws = [plain(e) for e in spring_laws]
 
     out = {
         "M": plain(M), "F": plain(F), "KE": plain(KE), "PE": plain(PE),
         "contact": plain(sm.Matrix(contact_rows)), "momentum": plain(momentum),
         "q": qs, "u": us, "p": [P[n] for n in constant_names()], "fv": fv, "tau": tau, "x0": x0,
-        "R": R, "contact_law": law,
+        "R": R, "contact_law": law, "W": spring_syms, "spring_law": spring_laws,
     }
-    allowed = set(qs) | set(us) | set(out["p"]) | set(fv) | set(tau) | set(x0) | set(R)
-    for key in ("M", "F", "KE", "PE", "contact", "momentum", "contact_law"):
+    allowed = (set(qs) | set(us) | set(out["p"]) | set(fv) | set(tau) | set(x0) | set(R)
+               | set(spring_syms))
+    for key in ("M", "F", "KE", "PE", "contact", "momentum", "contact_law", "spring_law"):
         expr = sm.Matrix(out[key]) if isinstance(out[key], list) else out[key]
         leftover = expr.free_symbols - allowed
         funcs = expr.atoms(sm.Function) - {a for a in expr.atoms(sm.Function)
@@ -440,7 +449,7 @@ def generate_source() -> str:
         _function_source(sm, "mass_matrix_forcing", base + ["tau", "x0"],
                          base_syms + [d["tau"], d["x0"]],
                          [list(d["M"]), list(d["F"])], [(n, n), (n,)],
-                         pre=list(zip(d["R"], d["contact_law"]))),
+                         pre=list(zip(d["R"] + d["W"], d["contact_law"] + d["spring_law"]))),
         _function_source(sm, "contact_forces", base + ["x0"], base_syms + [d["x0"]],
                          [list(d["contact_law"])], [(len(CONTACT_POINTS), 2)]),
         _function_source(sm, "energy", base, base_syms, [[d["KE"], d["PE"]]], [(2,)]),

@@ -24,7 +24,7 @@ import pytest
 
 import kane_model
 import oracle_bowler
-from oracle_states import random_states, relative_error
+from oracle_states import IDX, base_posture, random_states, relative_error
 
 TOLERANCE = 1e-9
 N_STATES = 24
@@ -95,8 +95,32 @@ def test_core_matches_oracle_builtin_bowler(oracle, core_builtin):
     rho = np.array([oracle.constants[f"rho_{p}"] for p in kane_model.CONTACT_POINTS[:3]])
     below = heights < rho
     assert 0.1 < below.mean() < 0.9, below.mean()
+    clipped = sum(int(((r[:3, 1] == 0) & (h < rho)).any())  # in contact but moving up fast
+                  for r, h in zip((oracle.contact_forces(q, u, x0) for q, u, _, x0 in states),
+                                  heights))
+    assert clipped >= 1
     errs, worst = compare(core, oracle, states)
     _report("felton2014", errs)
+    assert errs.max() <= TOLERANCE, f"max relative errors {errs.max(axis=0)}; worst {worst}"
+
+
+def test_core_matches_oracle_at_rest_lengths(oracle, core_builtin):
+    """The bowler's own front-foot-contact posture: every wobbling mass at rest (s = 0 for all
+    ten springs, where s' is undefined and the damping is taken as 0) and the ball at its rest
+    point; once at rest, once with wobbling and ball speeds."""
+    oracle = oracle.with_constants(**BALL_READING)
+    q = base_posture(oracle.data)
+    q[IDX["q19"]] = -(oracle.constants["lj"] - oracle.constants["ball_from_wrist"])
+    rng = np.random.default_rng(3)
+    u = rng.normal(0.0, 2.0, len(q))
+    slow = u.copy()
+    for name in ("q4", "q5", "q6", "q7", "q8", "q9", "q10", "q11", "q12", "q13", "q14", "q15",
+                 "q16", "q17", "q18", "q19", "q20"):
+        slow[IDX[name]] = 0.0
+    tau = rng.normal(0.0, 100.0, len(kane_model.JOINTS))
+    x0 = oracle.contact_kinematics(q, u)[:, 0]
+    errs, worst = compare(core_builtin, oracle, [(q, slow, tau, x0), (q, u, tau, x0)])
+    _report("rest lengths", errs)
     assert errs.max() <= TOLERANCE, f"max relative errors {errs.max(axis=0)}; worst {worst}"
 
 
