@@ -128,17 +128,34 @@ def _integrate(model, q0, u0, tau, t_end, n_out=11):
     return sol.t, sol.y[:n].T, sol.y[n:].T
 
 
-def test_energy_conserved_without_damping_contact_or_torques(oracle):
-    """Damping off, contact off, tau = 0: KE + gravity + k s^4/4 + ball spring is constant over
-    0.05 s to 1e-8 of the largest kinetic energy along the way."""
-    model = _central_ball_spring(_no_damping(_no_contact(oracle)))
-    q0, u0, _, _ = random_states(model, 1, seed=15)[0]
-    _, qs, us = _integrate(model, q0, u0, np.zeros(len(kane_model.JOINTS)), 0.05)
+def _energy_drift(model, seed=15, t_end=0.05):
+    """max |E(t) - E(0)| / max KE over a free motion (tau = 0) from a random state."""
+    q0, u0, _, _ = random_states(model, 1, seed=seed)[0]
+    _, qs, us = _integrate(model, q0, u0, np.zeros(len(kane_model.JOINTS)), t_end)
     energies = np.array([model.energy(q, u) for q, u in zip(qs, us)])
     total = energies.sum(axis=1)
-    assert np.abs(total - total[0]).max() <= 1e-8 * energies[:, 0].max()
     # and it is not conserved trivially: energy moves between kinetic and potential
     assert np.ptp(energies[:, 0]) > 1e-3 * energies[:, 0].max()
+    return np.abs(total - total[0]).max() / energies[:, 0].max()
+
+
+@pytest.mark.parametrize("reading", [(1.0, 0.0), (0.0, 1.0)], ids=["rest-point", "under-ball"])
+def test_energy_conserved_without_damping_contact_or_torques(oracle, reading):
+    """Damping off, contact off, tau = 0: KE + gravity + k s^4/4 + ball spring is constant over
+    0.05 s to 1e-8 of the largest kinetic energy along the way -- with the hand's reaction to the
+    ball spring at its rest point on the hand (the core's reading) or under the ball."""
+    model = _no_damping(_no_contact(oracle)).with_constants(
+        ball_reaction_anchor=reading[0], ball_reaction_at_ball=reading[1])
+    assert _energy_drift(model) <= 1e-8
+
+
+def test_ball_spring_reaction_at_P17_is_not_conservative(oracle):
+    """Why the comparison uses the core's reading, not the spec's: with the ball's rest point
+    q19_0 = -(lj - distance from wrist) != 0, a reaction at P17 makes the spring pair
+    non-collinear, and the energy is not conserved (orders of magnitude above the tolerance)."""
+    model = _no_damping(_no_contact(oracle)).with_constants(
+        ball_reaction_anchor=0.0, ball_reaction_at_ball=0.0)
+    assert _energy_drift(model) > 1e-6
 
 
 def test_flight_parabola_and_angular_momentum(oracle):
