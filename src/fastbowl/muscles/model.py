@@ -38,8 +38,8 @@ from fastbowl.muscles.passive import (
     ANK_NEUTRAL, RE_ANKLE, RE_HIP, RE_KNEE, bowling_elbow_torque, front_mtp_torque,
     riener_edrich_ankle, riener_edrich_hip, riener_edrich_knee,
 )
-from fastbowl.muscles.sec import initial_theta_cc, solve_omega_cc
-from fastbowl.muscles.torque_surface import KSEC, T0, THOFF
+from fastbowl.muscles.sec import initial_theta_cc, solve_omega_cc, solve_omega_cc_joint_a
+from fastbowl.muscles.torque_surface import KSEC, T0, THOFF, WHI, WLO, diff_activation
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi
@@ -145,6 +145,40 @@ def joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out)
     tau_out[BOWLING_SHOULDER_TAU] += (BOWLING_SHOULDER_SIGN * gen[BOWLING_SHOULDER, T0]
                                       * activation_level(t, act[BOWLING_SHOULDER]))
     # passive terms, inlined from _passive so nothing is allocated
+    q21 = wrap(ang[0], PI) - PI
+    tau_out[0] += front_mtp_torque(q21, passive)
+    phi_a = (wrap(ang[1], PI) - passive[ANK_NEUTRAL]) * DEG
+    phi_k = (PI - wrap(ang[2], PI)) * DEG
+    phi_h = (PI - wrap(ang[3], PI)) * DEG
+    tau_out[1] += riener_edrich_ankle(phi_a, phi_k, passive[RE_ANKLE:RE_ANKLE + 7])
+    tau_out[2] += riener_edrich_knee(phi_a, phi_k, phi_h, passive[RE_KNEE:RE_KNEE + 11])
+    tau_out[3] -= riener_edrich_hip(phi_k, phi_h, passive[RE_HIP:RE_HIP + 7])
+    q28 = PI - wrap(ang[7], PI)
+    tau_out[7] += bowling_elbow_torque(q28, -angvel[7], passive)
+
+
+@njit(cache=True)
+def joint_torques_joint_a(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out):
+    """As :func:`joint_torques`, but each generator's differential activation a(omega) is taken
+    at its joint's concentric velocity (the thesis's own justification for fitting on joint
+    velocities, section 6.2.1.3) rather than at the CC velocity: the CC solve is then
+    monotone and closed-form. The simulator's default; see docs/torque-model.md."""
+    for j in range(9):
+        tau_out[j] = 0.0
+    for i in range(N_SEC):
+        p = gen[i]
+        th = generator_angle(i, ang, gen)
+        a = activation_level(t, act[i])
+        wj = -GEN_SIGN[i] * angvel[GEN_ANGLE[i]]
+        if wj < p[WLO]:
+            wj = p[WLO]
+        if wj > p[WHI]:
+            wj = p[WHI]
+        w = solve_omega_cc_joint_a(a, diff_activation(wj, p), th, theta_cc[i], p)
+        dcc_out[i] = -w
+        tau_out[GEN_TAU[i]] += GEN_TAU_SIGN[i] * p[KSEC] * (th - theta_cc[i])
+    tau_out[BOWLING_SHOULDER_TAU] += (BOWLING_SHOULDER_SIGN * gen[BOWLING_SHOULDER, T0]
+                                      * activation_level(t, act[BOWLING_SHOULDER]))
     q21 = wrap(ang[0], PI) - PI
     tau_out[0] += front_mtp_torque(q21, passive)
     phi_a = (wrap(ang[1], PI) - passive[ANK_NEUTRAL]) * DEG

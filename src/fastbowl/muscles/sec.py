@@ -135,3 +135,28 @@ def initial_theta_cc(activation, theta, theta_dot, p):
     if w > p[WHI]:
         w = p[WHI]
     return theta - activation * t_theta(theta, p) * _p(w, p) / p[KSEC]
+
+
+@njit(cache=True)
+def solve_omega_cc_joint_a(activation, a_diff, theta, theta_cc, p):
+    """CC velocity with the differential activation a(omega) taken at the JOINT's concentric
+    velocity (``a_diff``, given) instead of at omega_CC: A T_theta T_omega(omega_CC) a_diff =
+    k_SEC theta_SEC. T_omega is strictly decreasing with an analytic inverse, so the root is
+    unique and closed-form (no iteration), and the CC dynamics stay well conditioned; the
+    thesis's form (a at omega_CC) is not monotone for its parameters (module docstring), which
+    makes the root jump and the ODE stiff. Clamped to [WLO, WHI] like solve_omega_cc.
+    """
+    target = p[KSEC] * (theta - theta_cc)
+    g = activation * t_theta(theta, p) * a_diff
+    if g <= 0.0:
+        if target > 0.0:
+            return p[WLO]
+        if target < 0.0:
+            return p[WHI]
+        return 0.0
+    y = target / g
+    if y >= p[YLO]:
+        return p[WLO]
+    if y <= p[YHI]:
+        return p[WHI]
+    return omega_of_t_omega(y, p)[0]

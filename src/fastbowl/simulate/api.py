@@ -100,6 +100,13 @@ def initial_state(model: Model, sim: I.SimConfig, w) -> np.ndarray:
     vx, vy = ini["com_velocity"]
     y[nf + 0] = vx - vcom[0]
     y[nf + 1] = vy - vcom[1]
+    if sim.muscles_on:
+        from fastbowl.muscles.model import initial_cc_angles
+        from fastbowl.simulate.kernel import anatomical_angles_py
+
+        ang, angvel = anatomical_angles_py(model, sim, w, 0.0, y)
+        c0 = 2 * nf + I.N_IMPULSE
+        y[c0:c0 + 12] = initial_cc_angles(ang, angvel, sim.gen, sim.act)
     return y
 
 
@@ -111,10 +118,47 @@ def com_velocity(model, sim, w, t, y):
     return v
 
 
+def muscle_arrays(bowler: Bowler, activations: dict | None = None, allow_out_of_bounds=False):
+    """Packed generator, activation and passive arrays of the bowler's [torque] section.
+
+    ``activations`` ({action: {a0, a1, ts1, tr1, a2, ts2, tr2}}) replaces the file's profiles.
+    """
+    from fastbowl.muscles.pack import pack_activations, pack_generators, pack_passive
+
+    table = dict(bowler["torque"])
+    if activations is not None:
+        table["activations"] = activations
+    gen = pack_generators(table, bowler.path)
+    act = pack_activations(table, bowler.path, allow_out_of_bounds=allow_out_of_bounds)
+    pas = pack_passive(table, bowler.path)
+    return gen, act, pas
+
+
+def _cc_activation(bowler: Bowler) -> bool:
+    v = bowler["torque"].get("differential_activation_velocity", "contractile")
+    if v not in ("joint", "contractile"):
+        raise InputError(bowler.path, "torque.differential_activation_velocity",
+                         f'must be "joint" or "contractile", got {v!r}')
+    return v == "contractile"
+
+
 def make_config(model: Model, mode: str, torques: np.ndarray | None, contact: bool,
-                release: bool = True) -> I.SimConfig:
+                release: bool = True, muscles: bool | None = None,
+                activations: dict | None = None, allow_out_of_bounds: bool = False) -> I.SimConfig:
     driven = [L.CI[n] for n in model.driver_joints]
     free = [c for c in range(NQ) if c not in driven]
+    if muscles is None:
+        muscles = mode == "torque" and "torque" in model.bowler.data
+    if muscles and "torque" not in model.bowler.data:
+        raise InputError(model.bowler.path, "torque", "missing table: the torque-driven joints need "
+                         "torque generators (or pass joint torques instead)")
+    if muscles:
+        gen, act, pas = muscle_arrays(model.bowler, activations, allow_out_of_bounds)
+        ini = model.bowler["initial"].get("joints", {})
+        if "front_mtp" in ini and "front_mtp_rest_q21" not in model.bowler["torque"].get("passive", {}):
+            pas[1] = ini["front_mtp"]["angle"]  # the MTP spring holds the initial angle (6.3.2)
+    else:
+        gen, act, pas = np.zeros((13, 24)), np.zeros((13, 7)), np.zeros(34)
     if torques is None:
         tau_t = np.zeros(1)
         tau_v = np.zeros((1, 13))
@@ -124,19 +168,24 @@ def make_config(model: Model, mode: str, torques: np.ndarray | None, contact: bo
         tau_v = np.ascontiguousarray(torques[:, 1:14])
     rel = model.bowler["release"]
     return I.SimConfig(np.array(free, np.int64), np.array(driven, np.int64), bool(contact),
-                       tau_t, tau_v, float(rel["shoulder_angle"]), bool(release), 0)
+                       tau_t, tau_v, float(rel["shoulder_angle"]), bool(release),
+                       12 if muscles else 0, bool(muscles), gen, act, pas,
+                       _cc_activation(model.bowler) if muscles else False)
 
 
 def simulate(bowler, mode: str = "torque", *, method: str = "dopri5", rtol: float = 1e-7,
              atol: float = 1e-8, output_dt: float = 1e-3, after_release_s: float = 0.0,
              t_max: float | None = None, torques: np.ndarray | None = None, contact: bool = True,
              release: bool = True, y0: np.ndarray | None = None, hmax: float = 1e-3,
-             max_steps: int = 2_000_000, observe: bool = True) -> SimulationResult:
+             max_steps: int = 2_000_000, observe: bool = True, muscles: bool | None = None,
+             activations: dict | None = None, allow_out_of_bounds: bool = False) -> SimulationResult:
     """Simulate from front foot contact to ball release.
 
     mode: "angle" (every joint driven by its history; reports the torques the motion needs) or
-    "torque" (the torque-driven joints free; torques from ``torques`` — rows of
-    [t, tau_1..tau_13], Nm in the q-positive sense, linearly interpolated — or zero).
+    "torque" (the torque-driven joints free, moved by the torque generators and passive torques
+    of the bowler's [torque] section with its activation profiles — or ``activations`` — and/or
+    by ``torques``: rows of [t, tau_1..tau_13], Nm in the q-positive sense, linearly
+    interpolated). ``muscles=False`` switches the generators off.
     """
     b = _as_bowler(bowler)
     if mode not in ("angle", "torque"):
@@ -144,7 +193,8 @@ def simulate(bowler, mode: str = "torque", *, method: str = "dopri5", rtol: floa
     if method not in METHODS:
         raise InputError(None, "method", f"unknown integrator {method!r} ({', '.join(METHODS)})")
     model = build_model(b, mode)
-    sim = make_config(model, mode, torques, contact, release)
+    sim = make_config(model, mode, torques, contact, release, muscles, activations,
+                      allow_out_of_bounds)
     tab = METHODS[method]()
     w = new_work()
     if y0 is None:

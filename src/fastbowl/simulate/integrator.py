@@ -20,8 +20,9 @@ import numpy as np
 from numba import njit
 
 from fastbowl.model import layout as L
-from fastbowl.simulate.kernel import (TRUNK, assemble, cholesky_solve, fill_driven, kinematics,
-                                      reduce_system, trunk_functions)
+from fastbowl.muscles.model import joint_torques, joint_torques_joint_a
+from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, assemble, cholesky_solve,
+                                      fill_driven, kinematics, reduce_system, trunk_functions)
 
 Q_BOWLING_SHOULDER = L.CI["bowling_shoulder"]
 F_ASE = L.FI["ASE"]
@@ -44,7 +45,13 @@ class SimConfig(NamedTuple):
     tau_v: np.ndarray      # float64[nt, 13] joint torques (Nm, q-positive) linearly interpolated
     release_angle: float   # rad, anatomical bowling-shoulder angle at release
     release_on: bool       # look for the release event
-    n_extra: int           # extra states after the impulses (0 here)
+    n_extra: int           # extra states after the impulses (12 CC angles with muscles, else 0)
+    muscles_on: bool       # torque generators + passive torques on the torque-driven joints
+    gen: np.ndarray        # float64[13, 24] packed torque generators (fastbowl.muscles)
+    act: np.ndarray        # float64[13, 7] activation profiles
+    pas: np.ndarray        # float64[34] passive torques
+    cc_activation: bool    # differential activation at the CC velocity (thesis literal) instead
+                           # of at the joint velocity (default; well conditioned)
 
 
 class Tableau(NamedTuple):
@@ -104,6 +111,16 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt):
     set_state(kd, sim, w, t, y)
     kinematics(kd, w)
     _torques(sim, t, w.tau)
+    if sim.muscles_on:
+        c0 = 2 * nf + N_IMPULSE
+        anatomical_angles(w)
+        if sim.cc_activation:
+            joint_torques(t, w.ang, w.angvel, y[c0:c0 + 12], sim.gen, sim.act, sim.pas, w.tau9, w.dcc)
+        else:
+            joint_torques_joint_a(t, w.ang, w.angvel, y[c0:c0 + 12], sim.gen, sim.act, sim.pas,
+                                  w.tau9, w.dcc)
+        for j in range(9):
+            w.tau[j] += w.tau9[j]
     assemble(kd, w, x0, ball_on, sim.contact_on)
     reduce_system(w, sim.free, nf, sim.driven, sim.driven.shape[0])
     ok = cholesky_solve(w.Mr, w.Fr, nf, w.x)
@@ -125,6 +142,10 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt):
     dydt[2 * nf + 3] = by
     for i in range(2 * nf + N_IMPULSE, y.shape[0]):
         dydt[i] = 0.0
+    if sim.muscles_on:
+        c0 = 2 * nf + N_IMPULSE
+        for i in range(12):
+            dydt[c0 + i] = w.dcc[i]
     return ok
 
 

@@ -61,6 +61,10 @@ class Work(NamedTuple):
     tau: np.ndarray      # [13] joint torques (q-positive sense)
     G: np.ndarray        # [NQ] scratch: F - M a_known
     x: np.ndarray        # [NQ] scratch: reduced accelerations
+    ang: np.ndarray      # [13] anatomical angles, muscles order (fastbowl.muscles.layout.ANGLES)
+    angvel: np.ndarray   # [13] their rates
+    tau9: np.ndarray     # [9] muscle + passive torques on q21..q29
+    dcc: np.ndarray      # [12] d(theta_CC)/dt of the torque generators
 
 
 def new_work() -> Work:
@@ -71,6 +75,7 @@ def new_work() -> Work:
         np.zeros((NP, 2)), np.zeros((NP, 2)), np.zeros((NP, 2)), np.zeros((NP, 2, NQ)),
         np.zeros((NQ, NQ)), np.zeros(NQ), np.zeros((NQ, NQ)), np.zeros(NQ),
         np.zeros((6, 2)), np.zeros(13), np.zeros(NQ), np.zeros(NQ),
+        np.zeros(13), np.zeros(13), np.zeros(9), np.zeros(12),
     )
 
 
@@ -468,3 +473,73 @@ def driving_torques(w, driven, ndriven, udot_full, out):
         for i in range(NQ):
             s += w.M[c, i] * udot_full[i]
         out[a] = s
+
+
+_Q = L.CI
+_F_ARE = L.FI["ARE"]
+_F_ASE = L.FI["ASE"]
+Q21 = _Q["front_mtp"]
+Q22 = _Q["front_ankle"]
+Q23 = _Q["front_knee"]
+Q24 = _Q["front_hip"]
+Q25 = _Q["back_hip"]
+Q26 = _Q["front_shoulder"]
+Q27 = _Q["bowling_wrist"]
+Q28 = _Q["bowling_elbow"]
+Q29 = _Q["bowling_shoulder"]
+QXM = _Q["back_mtp"]
+QML = _Q["back_ankle"]
+QLK = _Q["back_knee"]
+QGF = _Q["front_elbow"]
+
+
+@njit(cache=True, inline="always")
+def anatomical_angles(w):
+    """Anatomical angles and rates (Appendix 12 formulas) into w.ang, w.angvel, in the order of
+    fastbowl.muscles.layout.ANGLES (hips and shoulders unreduced; the muscle kernels wrap them)."""
+    q = w.q
+    u = w.u
+    pi = math.pi
+    u3 = u[TRUNK]
+    dare = w.fd[_F_ARE] * u3
+    dase = w.fd[_F_ASE] * u3
+    w.ang[0] = pi + q[Q21]
+    w.angvel[0] = u[Q21]
+    w.ang[1] = pi + q[Q22]
+    w.angvel[1] = u[Q22]
+    w.ang[2] = pi - q[Q23]
+    w.angvel[2] = -u[Q23]
+    w.ang[3] = w.fv[_F_ARE] + q[Q24] - pi
+    w.angvel[3] = dare + u[Q24]
+    w.ang[4] = w.fv[_F_ARE] + q[Q25] - pi
+    w.angvel[4] = dare + u[Q25]
+    w.ang[5] = pi + w.fv[_F_ASE] + q[Q26]
+    w.angvel[5] = dase + u[Q26]
+    w.ang[6] = pi + w.fv[_F_ASE] + q[Q29]
+    w.angvel[6] = dase + u[Q29]
+    w.ang[7] = pi - q[Q28]
+    w.angvel[7] = -u[Q28]
+    w.ang[8] = pi - q[Q27]
+    w.angvel[8] = -u[Q27]
+    w.ang[9] = pi + q[QXM]
+    w.angvel[9] = u[QXM]
+    w.ang[10] = pi + q[QML]
+    w.angvel[10] = u[QML]
+    w.ang[11] = pi - q[QLK]
+    w.angvel[11] = -u[QLK]
+    w.ang[12] = pi - q[QGF]
+    w.angvel[12] = -u[QGF]
+
+
+def anatomical_angles_py(model, sim, w, t, y):
+    """Anatomical angles and rates (muscles order) at a state, from Python."""
+    from fastbowl.simulate.integrator import set_state
+
+    set_state(model.kd, sim, w, t, y)
+    _anat_kernel(w)
+    return w.ang.copy(), w.angvel.copy()
+
+
+@njit(cache=True)
+def _anat_kernel(w):
+    anatomical_angles(w)

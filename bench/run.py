@@ -1,0 +1,131 @@
+"""Simulator benchmark: prints one JSON object (medians; single core unless stated).
+
+    python bench/run.py [--runs 20]
+
+rhs_us: one right-hand side (kinematics, forces, mass matrix, reduction, solve) of the
+torque-driven model with its muscles, warm. simulate_angle_ms / simulate_torque_ms: one
+reference simulation from front foot contact to ball release (angle mode releases at the
+stand-in release angle; torque mode is integrated over the same duration), integration only.
+sims_per_s_all_cores: angle-mode simulations per second with one process per core.
+Both wall and process-CPU medians are printed: on a shared machine the CPU figure is the
+steadier one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import os
+import platform
+import statistics
+import time
+
+import numpy as np
+
+
+def _rhs_us(n_calls: int, repeats: int):
+    from numba import njit
+
+    from fastbowl.bowler import load_bowler
+    from fastbowl.model import build_model
+    from fastbowl.simulate import api
+    from fastbowl.simulate import integrator as I
+    from fastbowl.simulate.kernel import new_work
+
+    b = load_bowler("felton2014")
+    out = {}
+    for mode in ("torque", "angle"):
+        m = build_model(b, mode)
+        sim = api.make_config(m, mode, None, True)
+        w = new_work()
+        y = api.initial_state(m, sim, w)
+        dy = np.zeros_like(y)
+        x0 = np.full(6, np.nan)
+
+        @njit
+        def loop(kd, sim, w, y, x0, dy, n):
+            for _ in range(n):
+                I.rhs(kd, sim, w, 0.01, y, x0, True, dy)
+
+        loop(m.kd, sim, w, y, x0, dy, 10)
+        wall, cpu = [], []
+        for _ in range(repeats):
+            t0, c0 = time.perf_counter(), time.process_time()
+            loop(m.kd, sim, w, y, x0, dy, n_calls)
+            wall.append((time.perf_counter() - t0) / n_calls * 1e6)
+            cpu.append((time.process_time() - c0) / n_calls * 1e6)
+        out[mode] = (statistics.median(wall), statistics.median(cpu))
+    return out
+
+
+def _sim_ms(mode: str, runs: int, t_max: float | None):
+    from fastbowl.simulate import simulate
+
+    simulate("felton2014", mode, observe=False, t_max=t_max)  # warm (JIT)
+    wall, cpu, rhs = [], [], 0
+    for _ in range(runs):
+        c0 = time.process_time()
+        r = simulate("felton2014", mode, observe=False, t_max=t_max)
+        cpu.append((time.process_time() - c0) * 1e3)
+        wall.append(r.summary["wall_time_s"] * 1e3)
+        rhs = r.summary["rhs_evaluations"]
+        released = r.summary["released"]
+        t_end = r.summary["release_time_s"] or r.summary["end_time_s"]
+    return statistics.median(wall), statistics.median(cpu), rhs, released, t_end
+
+
+def _one(_):
+    from fastbowl.simulate import simulate
+
+    return simulate("felton2014", "angle", observe=False).summary["released"]
+
+
+def _throughput(n: int) -> float:
+    ctx = mp.get_context("fork")
+    procs = os.cpu_count() or 1
+    with ctx.Pool(procs) as pool:
+        pool.map(_one, range(procs))  # warm each worker
+        t0 = time.perf_counter()
+        pool.map(_one, range(n))
+        return n / (time.perf_counter() - t0)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--runs", type=int, default=20)
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    from fastbowl.simulate import simulate
+
+    simulate("felton2014", "angle", observe=False)
+    first = time.perf_counter() - t0
+    rhs = _rhs_us(2000, 15)
+    a_wall, a_cpu, a_rhs, a_rel, a_t = _sim_ms("angle", args.runs, None)
+    t_wall, t_cpu, t_rhs, t_rel, t_t = _sim_ms("torque", args.runs, a_t)
+    out = {
+        "rhs_us": round(rhs["torque"][0], 2),
+        "rhs_us_cpu": round(rhs["torque"][1], 2),
+        "rhs_angle_mode_us": round(rhs["angle"][0], 2),
+        "simulate_angle_ms": round(a_wall, 2),
+        "simulate_angle_ms_cpu": round(a_cpu, 2),
+        "simulate_angle_rhs_evaluations": a_rhs,
+        "simulate_angle_released": a_rel,
+        "simulate_torque_ms": round(t_wall, 2),
+        "simulate_torque_ms_cpu": round(t_cpu, 2),
+        "simulate_torque_rhs_evaluations": t_rhs,
+        "simulate_torque_released": t_rel,
+        "simulated_duration_s": a_t,
+        "sims_per_s_all_cores": round(_throughput(4 * (os.cpu_count() or 1)), 2),
+        "first_simulation_s_incl_import_and_jit_load": round(first, 2),
+        "runs": args.runs,
+        "cpu_count": os.cpu_count(),
+        "load_average_1min": os.getloadavg()[0],
+        "machine": platform.machine(),
+        "python": platform.python_version(),
+    }
+    print(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()
