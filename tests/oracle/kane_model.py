@@ -105,8 +105,11 @@ def derive():
 
     ``M`` (33x33), ``F`` (33), ``KE``, ``PE`` (contact off, damping irrelevant), ``contact``
     (6x4 matrix: x, y, x', y' of the contact points), ``momentum`` (5: whole-body COM x, y incl.
-    the ball, linear momentum x, y, angular momentum about the origin),
-    and the input symbol lists ``q``, ``u``, ``p``, ``fv``, ``tau``, ``x0``.
+    the ball, linear momentum x, y, angular momentum about the origin), the input symbol lists
+    ``q``, ``u``, ``p``, ``fv``, ``tau``, ``x0``, and two sets of intermediate symbols that F
+    contains with the laws that define them: ``R`` (Rx, Ry of the six contact points) with
+    ``contact_law``, ``W`` (the ten wobbling springs' scalar -(k s^2 + c s'/s)) with
+    ``spring_law``.
     """
     import sympy as sm
     import sympy.physics.mechanics as me
