@@ -499,6 +499,9 @@ def load():
             fh.write(source)
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
+        for stale in folder.glob("kane_oracle_*.py"):  # derivations of older sources
+            if stale != path:
+                stale.unlink(missing_ok=True)
     modname = f"_fastbowl_kane_oracle_{source_hash()}"
     if modname in sys.modules:
         return sys.modules[modname]
