@@ -291,10 +291,11 @@ def derive():
     # hand-ball spring-damper, rest at q19 = q19_0 = -(lj - ball distance from wrist), q20 = 0.
     # Where on the hand the reaction acts is a reading, so it is a parameter: the point
     # P17 + ball_reaction_anchor * q19_0 J1 + ball_reaction_at_ball * (q19 J1 + q20 J2), fixed
-    # in the hand. (0, 0): at P17 as the spec says -- that pair of forces is not collinear, so it
-    # is not conservative and has a net moment. (1, 0): at the spring's rest point on the hand --
-    # the spring part is then central (potential k/2 ((q19 - q19_0)^2 + q20^2)), the damping part
-    # is not. (0, 1): at the hand point under the ball -- collinear, conservative, no net moment.
+    # in the hand. (1, 0): at the spring's anchor G = P17 + q19_0 J1, the lead's corrected spec
+    # (03:37) and the core -- the spring part is central (potential k/2 ((q19 - q19_0)^2 +
+    # q20^2)), the damping part is not. (0, 0): at P17, the first spec -- not collinear, not
+    # conservative. (0, 1): at the hand point under the ball -- collinear, conservative, no net
+    # moment even with damping.
     q19_rest = -(P["lj"] - P["ball_from_wrist"])
     ball_force = ((-P["k_ball"] * (Q["q19"] - q19_rest) - P["c_ball"] * U["q19"]) * e1("j")
                   + (-P["k_ball"] * Q["q20"] - P["c_ball"] * U["q20"]) * e2("j"))

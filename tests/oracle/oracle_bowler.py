@@ -57,8 +57,9 @@ def constants_from_bowler(data: dict) -> dict[str, float]:
     c["k_ball"] = data["ball"]["stiffness"]
     c["c_ball"] = data["ball"]["damping"]
     c["ball_from_wrist"] = data["ball"]["distance_from_wrist"]
-    # where the hand's reaction to the ball spring acts (see kane_model.py); (0, 0) = P17, the spec
-    c["ball_reaction_anchor"] = 0.0
+    # where the hand's reaction to the ball spring acts (see kane_model.py): the spring's anchor
+    # G = P17 + q19_0 J1 on the hand (the lead's corrected spec)
+    c["ball_reaction_anchor"] = 1.0
     c["ball_reaction_at_ball"] = 0.0
 
     for sym, name in [("la", "front_toes"), ("lb1", "front_foot"), ("lc", "front_shank"),

@@ -29,11 +29,10 @@ from oracle_states import IDX, base_posture, random_states, relative_error
 TOLERANCE = 1e-9
 N_STATES = 24
 
-#: Where the hand's reaction to the ball spring-damper acts (kane_model.py, "hand-ball"). The
-#: lead's spec says at P17; the core (4577a74) applies it at the spring's rest point on the
-#: hand, P17 + q19_0 J1 -- the reading under which the spring is conservative (the spec's is not:
-#: test_oracle_self_checks.py::test_ball_spring_reaction_at_P17_is_not_conservative). Reported
-#: to the lead; the comparison uses the core's reading.
+#: Where the hand's reaction to the ball spring-damper acts (kane_model.py, "hand-ball"): at the
+#: spring's anchor G = P17 + q19_0 J1 (the lead's corrected spec, 03:37; the first spec's P17 is
+#: not conservative: test_oracle_self_checks.py::test_ball_spring_reaction_at_P17_is_not_
+#: conservative). This is the oracle's default too; stated here so the comparison says it.
 BALL_READING = {"ball_reaction_anchor": 1.0, "ball_reaction_at_ball": 0.0}
 
 try:  # the core is being written alongside this test

@@ -26,9 +26,9 @@ def _no_contact(model):
 
 
 def _central_ball_spring(model):
-    """The hand's reaction to the ball spring at the hand point under the ball, not at P17 (the
-    spec's P17 makes the pair non-collinear: not conservative, with a net moment)."""
-    return model.with_constants(ball_reaction_at_ball=1.0)
+    """The hand's reaction to the ball spring-damper at the hand point under the ball: collinear,
+    so with damping on it has no net moment either (at the spec's anchor the damping part has)."""
+    return model.with_constants(ball_reaction_anchor=0.0, ball_reaction_at_ball=1.0)
 
 
 def _no_damping(model):
@@ -139,18 +139,18 @@ def _energy_drift(model, seed=15, t_end=0.05):
     return np.abs(total - total[0]).max() / energies[:, 0].max()
 
 
-@pytest.mark.parametrize("reading", [(1.0, 0.0), (0.0, 1.0)], ids=["rest-point", "under-ball"])
+@pytest.mark.parametrize("reading", [(1.0, 0.0), (0.0, 1.0)], ids=["anchor", "under-ball"])
 def test_energy_conserved_without_damping_contact_or_torques(oracle, reading):
     """Damping off, contact off, tau = 0: KE + gravity + k s^4/4 + ball spring is constant over
     0.05 s to 1e-8 of the largest kinetic energy along the way -- with the hand's reaction to the
-    ball spring at its rest point on the hand (the core's reading) or under the ball."""
+    ball spring at its anchor on the hand (the spec) or at the hand point under the ball."""
     model = _no_damping(_no_contact(oracle)).with_constants(
         ball_reaction_anchor=reading[0], ball_reaction_at_ball=reading[1])
     assert _energy_drift(model) <= 1e-8
 
 
 def test_ball_spring_reaction_at_P17_is_not_conservative(oracle):
-    """Why the comparison uses the core's reading, not the spec's: with the ball's rest point
+    """Why the spec was corrected to the anchor: with the ball's rest point
     q19_0 = -(lj - distance from wrist) != 0, a reaction at P17 makes the spring pair
     non-collinear, and the energy is not conserved (orders of magnitude above the tolerance)."""
     model = _no_damping(_no_contact(oracle)).with_constants(
