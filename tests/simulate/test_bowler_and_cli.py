@@ -26,7 +26,7 @@ def test_initial_state_reproduces_table_9_1_matched(felton):
     bowling shoulder are then independent predictions. The back hip differs by 0.2 deg in the
     thesis itself (205.5 computed vs 205.7 printed), hence its 0.25 deg tolerance.
     """
-    r = simulate(felton, "torque", t_max=0.002, release=False)
+    r = simulate(felton, "torque", muscles=False, t_max=0.002, release=False)
     a = {k: math.degrees(v[0]) for k, v in r.joint_angles.items()}
     assert a["trunk"] == pytest.approx(93.6, abs=0.05)
     assert a["front_ankle"] == pytest.approx(146.5, abs=0.05)
@@ -101,7 +101,7 @@ def test_diverging_simulation_reports_diverged(felton):
         d["wobbling"]["trunk"]["damping"] = 0.0
     b = variant(felton, explode)
     y0 = None
-    r = simulate(b, "torque", release=False, t_max=0.05)
+    r = simulate(b, "torque", muscles=False, release=False, t_max=0.05)
     s = r.summary
     assert s["status"] == "diverged"
     assert s["diverged_at_s"] is not None and 0.0 <= s["diverged_at_s"] < 0.05

@@ -16,7 +16,7 @@ def test_energy_conserved_without_damping_contact_or_driving(felton):
     """Damping off, contact off, prescribed joints held fixed, no torques: kinetic + gravity +
     wobbling springs (k s^4/4) + ball spring is constant over 0.25 s."""
     b = variant(felton, lambda d: (hold_drivers(d), no_damping(d)))
-    r = simulate(b, "torque", contact=False, release=False, t_max=0.25, rtol=1e-10, atol=1e-11)
+    r = simulate(b, "torque", muscles=False, contact=False, release=False, t_max=0.25, rtol=1e-10, atol=1e-11)
     E = r.energy["total"]
     ke = r.energy["kinetic"]
     assert r.time[-1] == pytest.approx(0.25)
@@ -33,7 +33,7 @@ def test_flight_com_parabola_and_angular_momentum(felton):
     the COM is conserved. (The thesis's functions of the ABSOLUTE trunk angle are not rotation
     invariant, so with them the angular momentum is not conserved — checked too.)"""
     b = variant(felton, constant_trunk_functions)
-    r = simulate(b, "torque", contact=False, release=False, t_max=0.25, rtol=1e-10, atol=1e-11,
+    r = simulate(b, "torque", muscles=False, contact=False, release=False, t_max=0.25, rtol=1e-10, atol=1e-11,
                  output_dt=5e-4)
     t = r.time
     c = r.points["com"]
@@ -45,7 +45,7 @@ def test_flight_com_parabola_and_angular_momentum(felton):
     assert np.abs(H - H[0]).max() <= 1e-6 * np.abs(H).max()
     # and the joints did move relative to each other (not a rigid-body trivial case)
     assert np.ptp(r.joint_angles["front_knee"]) > 0.05
-    r2 = simulate(felton, "torque", contact=False, release=False, t_max=0.25, rtol=1e-10, atol=1e-11)
+    r2 = simulate(felton, "torque", muscles=False, contact=False, release=False, t_max=0.25, rtol=1e-10, atol=1e-11)
     H2 = r2.angular_momentum
     assert np.abs(H2 - H2[0]).max() > 1e-3 * np.abs(H2).max()
 
@@ -53,7 +53,7 @@ def test_flight_com_parabola_and_angular_momentum(felton):
 def test_contact_impulse_equals_momentum_change(felton):
     """With the foot on the ground: integral of the external force (ground + gravity) over the
     contact phase equals the change of linear momentum of the whole body."""
-    r = simulate(felton, "torque", release=False, t_max=0.15, rtol=1e-10, atol=1e-11)
+    r = simulate(felton, "torque", muscles=False, release=False, t_max=0.15, rtol=1e-10, atol=1e-11)
     s = r.summary
     M = s["total_mass_kg"]
     dv = np.array(s["com_velocity_end_mps"]) - np.array(s["com_velocity_ffc_mps"])
