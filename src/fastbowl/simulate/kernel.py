@@ -172,7 +172,7 @@ def fill_driven(kd, t, driven, ndriven, w):
         w.adrv[c] = acc
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def kinematics(kd, w):
     """Angles, points, their velocities, bias accelerations and sparse Jacobians (needs fv/fd/fdd)."""
     q = w.q
@@ -285,7 +285,7 @@ def _point_force(F, Jp, pt_nz, pt_nnz, p, fx, fy):
         F[c] += Jp[p, 0, c] * fx + Jp[p, 1, c] * fy
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def assemble(kd, w, x0, ball_on, contact_on):
     """Full mass matrix M and forcing F (M udot = F) at the state in w (after kinematics).
 
@@ -384,7 +384,7 @@ def assemble(kd, w, x0, ball_on, contact_on):
         F[J0 + j] += w.tau[j]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def cholesky_solve(A, b, n, x):
     """Solve A x = b for the leading n x n block of the SPD matrix A (A is overwritten)."""
     for j in range(n):
@@ -413,7 +413,7 @@ def cholesky_solve(A, b, n, x):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def reduce_system(w, free, nfree, driven, ndriven):
     """Reduce M udot = F to the free coordinates (driven accelerations known).
 
