@@ -17,7 +17,7 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, help="output folder (replaced only when the run succeeds)")
     p.add_argument("--torques", help="CSV of joint torques (column time, then joint names; Nm, "
                    "generalised q-positive sense; linear in time) for --mode torque")
-    p.add_argument("--method", default="dopri5", help="integrator: dopri5, kutta_merson, bs3, rk4")
+    p.add_argument("--method", default="kutta_merson", help="integrator: kutta_merson (Merson's 4th order, the thesis's; measured best, docs/simulator.md), dopri5, bs3")
     p.add_argument("--rtol", type=float, default=1e-7, help="relative error tolerance")
     p.add_argument("--atol", type=float, default=1e-8, help="absolute error tolerance")
     p.add_argument("--output-dt", type=float, default=1e-3, help="time between output samples (s)")

@@ -173,7 +173,7 @@ def make_config(model: Model, mode: str, torques: np.ndarray | None, contact: bo
                        _cc_activation(model.bowler) if muscles else False)
 
 
-def simulate(bowler, mode: str = "torque", *, method: str = "dopri5", rtol: float = 1e-7,
+def simulate(bowler, mode: str = "torque", *, method: str = "kutta_merson", rtol: float = 1e-7,
              atol: float = 1e-8, output_dt: float = 1e-3, after_release_s: float = 0.0,
              t_max: float | None = None, torques: np.ndarray | None = None, contact: bool = True,
              release: bool = True, y0: np.ndarray | None = None, hmax: float = 1e-3,
@@ -205,7 +205,7 @@ def simulate(bowler, mode: str = "torque", *, method: str = "dopri5", rtol: floa
     out_y = np.zeros((out_t.size, ny))
     out_x0 = np.zeros((out_t.size, 6))
     out_ball = np.zeros(out_t.size, np.bool_)
-    h0 = 1e-5 if tab.adaptive else min(hmax, 1e-4)
+    h0 = 1e-5 if tab.adaptive else hmax
     t0 = time.perf_counter()
     status, t_end, n_out, n_rhs, n_steps, n_rej, t_rel, y_rel, bounces = I.integrate(
         model.kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
