@@ -17,6 +17,11 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, help="output folder (replaced only when the run succeeds)")
     p.add_argument("--torques", help="CSV of joint torques (column time, then joint names; Nm, "
                    "generalised q-positive sense; linear in time) for --mode torque")
+    p.add_argument("--activations", help="TOML of activation profiles for --mode torque: tables "
+                   "[activations.<action>] (or [torque.activations.<action>]) with a0, a1, ts1, tr1, "
+                   "a2, ts2, tr2; default: the bowler's own (felton2014: Appendix 11, the matched trial)")
+    p.add_argument("--allow-out-of-bounds", action="store_true",
+                   help="accept activation parameters outside the Table 8.1 bounds")
     p.add_argument("--method", default="kutta_merson", help="integrator: kutta_merson (Merson's 4th order, the thesis's; measured best, docs/simulator.md), dopri5, bs3")
     p.add_argument("--rtol", type=float, default=1e-7, help="relative error tolerance")
     p.add_argument("--atol", type=float, default=1e-8, help="absolute error tolerance")
@@ -60,6 +65,24 @@ def _read_torques(path: str):
     return table
 
 
+def _read_activations(path: str):
+    import tomllib
+
+    from fastbowl.errors import InputError
+
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except OSError as exc:
+        raise InputError(path, None, f"cannot read: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(path, None, f"not valid TOML: {exc}") from None
+    acts = data.get("activations", data.get("torque", {}).get("activations"))
+    if not isinstance(acts, dict):
+        raise InputError(path, "activations", "missing table ([activations.<action>])")
+    return acts
+
+
 def run(args) -> int:
     import json
 
@@ -71,8 +94,20 @@ def run(args) -> int:
     torques = _read_torques(args.torques) if args.torques else None
     if torques is not None and args.mode != "torque":
         raise InputError(args.torques, None, "--torques applies to --mode torque only")
+    acts = _read_activations(args.activations) if args.activations else None
+    if acts is not None and args.mode != "torque":
+        raise InputError(args.activations, None, "--activations applies to --mode torque only")
+    if acts is not None:
+        # validate against the bowler's generators before anything runs, naming the file
+        from fastbowl.bowler import load_bowler
+        from fastbowl.muscles.pack import pack_activations
+
+        b = load_bowler(args.bowler)
+        pack_activations({**b.get("torque", {}), "activations": acts}, args.activations,
+                         allow_out_of_bounds=args.allow_out_of_bounds)
     result = simulate(args.bowler, args.mode, method=args.method, rtol=args.rtol, atol=args.atol,
-                      output_dt=args.output_dt, after_release_s=args.after_release, torques=torques)
+                      output_dt=args.output_dt, after_release_s=args.after_release, torques=torques,
+                      activations=acts, allow_out_of_bounds=args.allow_out_of_bounds)
     with atomic_output_dir(args.out) as tmp:
         write_run(result, tmp)
         if args.plot:

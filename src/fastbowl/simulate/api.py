@@ -66,6 +66,7 @@ class SimulationResult:
     mode: str = "torque"
     free: tuple[str, ...] = ()
     driven: tuple[str, ...] = ()
+    activations: dict[str, np.ndarray] | None = None
 
 
 def _as_bowler(bowler) -> Bowler:
@@ -317,11 +318,28 @@ def _observe(model, sim, w, times, ys, x0s, balls, info, mode, y0, full):
     grf["back_total"] = grf["back_toe"] + grf["back_mtp"] + grf["back_heel"]
 
     summary = _summary(model, sim, w, info, times, ys, y0, vel, grf, mode)
-    return SimulationResult(
+    res = SimulationResult(
         time=times, q=q, u=u, points=pts, velocities=vel, grf=grf, joint_angles=angles,
         joint_torques=torques, energy=energy, angular_momentum=hmom,
         release_time=info["t_release"], summary=summary, model=model, mode=mode,
         free=tuple(L.COORDS[c] for c in sim.free), driven=tuple(driven_names))
+    if full and n:
+        from fastbowl.simulate.penalties import penalties
+
+        t_end = info["t_release"] if info["t_release"] is not None else info["t_end"]
+        summary["penalties"] = penalties(res, t_end)
+        summary["penalties_incurred"] = any(v > 0 for v in summary["penalties"].values())
+        if sim.muscles_on:
+            res.activations = _activations(sim, times)
+    return res
+
+
+def _activations(sim, times):
+    from fastbowl.muscles.activation import activation_level
+    from fastbowl.muscles.layout import ACTIONS
+
+    return {a: np.array([activation_level(float(t), sim.act[i]) for t in times])
+            for i, a in enumerate(ACTIONS)}
 
 
 def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode):

@@ -1,0 +1,73 @@
+"""The torque-driven bowler (issue "The torque-driven bowler"): wiring, bad input, and the thesis's
+matched trial (not yet reproduced: an expected failure that says by how much)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fastbowl.bowler import load_bowler
+from fastbowl.cli import main
+from fastbowl.simulate import simulate
+
+APP11 = load_bowler("felton2014")["torque"]["activations"]
+
+
+def test_muscles_move_the_torque_driven_joints(felton):
+    """Generators on vs off from the same initial state: the joint torques differ and are finite."""
+    on = simulate(felton, "torque", t_max=0.02, release=False)
+    off = simulate(felton, "torque", t_max=0.02, release=False, muscles=False)
+    assert on.summary["status"] == "ok"
+    dk = np.abs(on.joint_angles["front_knee"][-1] - off.joint_angles["front_knee"][-1])
+    assert dk > math.radians(0.1)
+    assert on.activations is not None and set(on.activations) >= {"bowling_shoulder_extension"}
+    # Appendix 11: back hip flexion holds a0 = 0.96 until its ramp at 0.20 s; the bowling
+    # shoulder's first ramp started at ts1 = -0.01 s, so at t = 0 it is 1/10 into a 0.10 s ramp
+    assert on.activations["back_hip_flexion"][0] == pytest.approx(0.96)
+    z = 0.1
+    assert on.activations["bowling_shoulder_extension"][0] == pytest.approx(
+        0.29 + (0.98 - 0.29) * z**3 * (6 * z**2 - 15 * z + 10))
+    assert "penalties" in on.summary and "front_ankle_beyond_range_deg" in on.summary["penalties"]
+
+
+def test_out_of_bounds_activation_is_a_clear_error(tmp_path, capsys):
+    acts = {k: dict(v) for k, v in APP11.items()}
+    acts["front_knee_extension"]["tr1"] = 0.01  # Table 8.1: ramp time 0.07-0.25 s
+    lines = []
+    for action, vals in acts.items():
+        lines.append(f"[activations.{action}]")
+        lines += [f"{k} = {v}" for k, v in vals.items() if k != "source"]
+    p = tmp_path / "acts.toml"
+    p.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "run"
+    rc = main(["simulate", "--mode", "torque", "--activations", str(p), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2 and "front_knee_extension" in err and "tr1" in err
+    assert not out.exists()
+
+
+def test_torque_mode_without_generators_is_a_clear_error(felton):
+    from sim_variants import variant
+
+    b = variant(felton, lambda d: d.pop("torque"))
+    from fastbowl.errors import InputError
+    with pytest.raises(InputError) as exc:
+        simulate(b, "torque", muscles=True, t_max=0.01)
+    assert "torque" in str(exc.value)
+
+
+@pytest.mark.xfail(strict=True, reason="the matched trial of thesis chapter 8 is not reproduced yet "
+                   "with the stand-in trunk functions and joint histories (see README)")
+def test_matched_trial_reproduces_the_recorded_delivery(felton):
+    """Comparison with published figures (thesis section 8.4, Table 5.4 trial 1, Table 5.5):
+    ball 35.3 m/s +-3%, COM velocity at release (2.99, 0.50) m/s +-0.3 m/s per component,
+    net impulse (-195, +166) N s +-15% per component, no penalties."""
+    r = simulate(felton, "torque")
+    s = r.summary
+    assert s["released"]
+    assert s["ball_release_speed_mps"] == pytest.approx(35.3, rel=0.03)
+    assert s["com_velocity_release_mps"][0] == pytest.approx(2.99, abs=0.3)
+    assert s["com_velocity_release_mps"][1] == pytest.approx(0.50, abs=0.3)
+    assert s["net_impulse_Ns"][0] == pytest.approx(-195.0, rel=0.15)
+    assert s["net_impulse_Ns"][1] == pytest.approx(166.0, rel=0.15)
+    assert not s["penalties_incurred"]
