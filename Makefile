@@ -16,7 +16,8 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/fastbowl simulate --bowler felton2014 --mode torque --out demo-output --plot
+	$(BIN)/fastbowl simulate --bowler felton2014 --mode angle --out demo-output/angle --plot
+	$(BIN)/fastbowl simulate --bowler felton2014 --mode torque --out demo-output/torque --plot
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
