@@ -129,6 +129,22 @@ def joint_torques_detail(t, ang, angvel, theta_cc, gen, act, passive, tau_out, d
     tau_out[7] += pas_out[4]
 
 
+@njit(cache=True, inline="always")
+def _add_passive(ang, angvel, passive, tau_out):
+    """Add the passive torques (front MTP, Riener & Edrich ankle/knee/hip, bowling elbow) to
+    tau_out without allocating."""
+    q21 = wrap(ang[0], PI) - PI
+    tau_out[0] += front_mtp_torque(q21, passive)
+    phi_a = (wrap(ang[1], PI) - passive[ANK_NEUTRAL]) * DEG
+    phi_k = (PI - wrap(ang[2], PI)) * DEG
+    phi_h = (PI - wrap(ang[3], PI)) * DEG
+    tau_out[1] += riener_edrich_ankle(phi_a, phi_k, passive[RE_ANKLE:RE_ANKLE + 7])
+    tau_out[2] += riener_edrich_knee(phi_a, phi_k, phi_h, passive[RE_KNEE:RE_KNEE + 11])
+    tau_out[3] -= riener_edrich_hip(phi_k, phi_h, passive[RE_HIP:RE_HIP + 7])
+    q28 = PI - wrap(ang[7], PI)
+    tau_out[7] += bowling_elbow_torque(q28, -angvel[7], passive)
+
+
 @njit(cache=True)
 def joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out):
     """Generalised torques on q21..q29 (tau_out[9], Nm, q-positive) and d(theta_CC)/dt
@@ -144,17 +160,7 @@ def joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out)
         tau_out[GEN_TAU[i]] += GEN_TAU_SIGN[i] * p[KSEC] * (th - theta_cc[i])
     tau_out[BOWLING_SHOULDER_TAU] += (BOWLING_SHOULDER_SIGN * gen[BOWLING_SHOULDER, T0]
                                       * activation_level(t, act[BOWLING_SHOULDER]))
-    # passive terms, inlined from _passive so nothing is allocated
-    q21 = wrap(ang[0], PI) - PI
-    tau_out[0] += front_mtp_torque(q21, passive)
-    phi_a = (wrap(ang[1], PI) - passive[ANK_NEUTRAL]) * DEG
-    phi_k = (PI - wrap(ang[2], PI)) * DEG
-    phi_h = (PI - wrap(ang[3], PI)) * DEG
-    tau_out[1] += riener_edrich_ankle(phi_a, phi_k, passive[RE_ANKLE:RE_ANKLE + 7])
-    tau_out[2] += riener_edrich_knee(phi_a, phi_k, phi_h, passive[RE_KNEE:RE_KNEE + 11])
-    tau_out[3] -= riener_edrich_hip(phi_k, phi_h, passive[RE_HIP:RE_HIP + 7])
-    q28 = PI - wrap(ang[7], PI)
-    tau_out[7] += bowling_elbow_torque(q28, -angvel[7], passive)
+    _add_passive(ang, angvel, passive, tau_out)
 
 
 @njit(cache=True)
@@ -179,16 +185,7 @@ def joint_torques_joint_a(t, ang, angvel, theta_cc, gen, act, passive, tau_out, 
         tau_out[GEN_TAU[i]] += GEN_TAU_SIGN[i] * p[KSEC] * (th - theta_cc[i])
     tau_out[BOWLING_SHOULDER_TAU] += (BOWLING_SHOULDER_SIGN * gen[BOWLING_SHOULDER, T0]
                                       * activation_level(t, act[BOWLING_SHOULDER]))
-    q21 = wrap(ang[0], PI) - PI
-    tau_out[0] += front_mtp_torque(q21, passive)
-    phi_a = (wrap(ang[1], PI) - passive[ANK_NEUTRAL]) * DEG
-    phi_k = (PI - wrap(ang[2], PI)) * DEG
-    phi_h = (PI - wrap(ang[3], PI)) * DEG
-    tau_out[1] += riener_edrich_ankle(phi_a, phi_k, passive[RE_ANKLE:RE_ANKLE + 7])
-    tau_out[2] += riener_edrich_knee(phi_a, phi_k, phi_h, passive[RE_KNEE:RE_KNEE + 11])
-    tau_out[3] -= riener_edrich_hip(phi_k, phi_h, passive[RE_HIP:RE_HIP + 7])
-    q28 = PI - wrap(ang[7], PI)
-    tau_out[7] += bowling_elbow_torque(q28, -angvel[7], passive)
+    _add_passive(ang, angvel, passive, tau_out)
 
 
 @njit(cache=True)

@@ -77,49 +77,43 @@ def filmstrip(result, path: Path, frames: int = 8) -> None:
     plt.close(fig)
 
 
-def joint_angles(result, path: Path, joints=None) -> None:
+def _grid(result, path: Path, series: dict, title: str, colour: str, label, zero_line=False) -> None:
+    """One small plot per joint (a grid of 4 columns) up to release."""
     plt = _plt()
     n_end = _end_index(result)
     t = 1000 * result.time[:n_end]
-    joints = joints or [j for j in result.joint_angles if j != "trunk"]
+    names = list(series)
     cols = 4
-    rows = math.ceil((len(joints) + 1) / cols)
+    rows = math.ceil(len(names) / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.2 * rows), sharex=True)
     axes = np.atleast_1d(axes).ravel()
-    for ax, j in zip(axes, ["trunk"] + list(joints)):
-        ax.plot(t, np.degrees(result.joint_angles[j][:n_end]), color="tab:blue")
-        ax.set_title(j.replace("_", " ") + (" (driven)" if j in result.driven else ""), fontsize=9)
+    for ax, j in zip(axes, names):
+        ax.plot(t, series[j][:n_end], color=colour)
+        if zero_line:
+            ax.axhline(0, color="0.7", lw=0.6)
+        ax.set_title(label(j), fontsize=9)
         ax.tick_params(labelsize=8)
-    for ax in axes[len(joints) + 1:]:
+    for ax in axes[len(names):]:
         ax.axis("off")
     for ax in axes[-cols:]:
         ax.set_xlabel("time (ms)", fontsize=8)
-    fig.suptitle("joint angles (deg, thesis anatomical convention)", fontsize=10)
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def joint_angles(result, path: Path) -> None:
+    names = ["trunk"] + [j for j in result.joint_angles if j != "trunk"]
+    _grid(result, path, {j: np.degrees(result.joint_angles[j]) for j in names},
+          "joint angles (deg, thesis anatomical convention)", "tab:blue",
+          lambda j: j.replace("_", " ") + (" (driven)" if j in result.driven else ""))
 
 
 def joint_torques(result, path: Path) -> None:
-    plt = _plt()
-    n_end = _end_index(result)
-    t = 1000 * result.time[:n_end]
-    joints = list(result.joint_torques)
-    cols = 4
-    rows = math.ceil(len(joints) / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.2 * rows), sharex=True)
-    axes = np.atleast_1d(axes).ravel()
-    for ax, j in zip(axes, joints):
-        ax.plot(t, result.joint_torques[j][:n_end], color="tab:green")
-        ax.axhline(0, color="0.7", lw=0.6)
-        ax.set_title(j.replace("_", " ") + (" (driving)" if j in result.driven else ""), fontsize=9)
-        ax.tick_params(labelsize=8)
-    for ax in axes[len(joints):]:
-        ax.axis("off")
-    fig.suptitle("joint torques (Nm, generalised: positive increases the Autolev joint angle)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _grid(result, path, result.joint_torques,
+          "joint torques (Nm, generalised: positive increases the Autolev joint angle)", "tab:green",
+          lambda j: j.replace("_", " ") + (" (driving)" if j in result.driven else ""), zero_line=True)
 
 
 def ground_reaction(result, path: Path) -> None:
@@ -142,27 +136,8 @@ def ground_reaction(result, path: Path) -> None:
 
 def activations(result, path: Path) -> None:
     acts = getattr(result, "activations", None)
-    if not acts:
-        return
-    plt = _plt()
-    n_end = _end_index(result)
-    t = 1000 * result.time[:n_end]
-    names = list(acts)
-    cols = 4
-    rows = math.ceil(len(names) / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.0 * rows), sharex=True, sharey=True)
-    axes = np.atleast_1d(axes).ravel()
-    for ax, n in zip(axes, names):
-        ax.plot(t, acts[n][:n_end], color="tab:purple")
-        ax.set_ylim(-0.02, 1.02)
-        ax.set_title(n.replace("_", " "), fontsize=8)
-        ax.tick_params(labelsize=7)
-    for ax in axes[len(names):]:
-        ax.axis("off")
-    fig.suptitle("activation levels", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    if acts:
+        _grid(result, path, acts, "activation levels", "tab:purple", lambda n: n.replace("_", " "))
 
 
 def animation(result, path: Path, fps: int = 25) -> None:
