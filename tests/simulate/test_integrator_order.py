@@ -65,8 +65,9 @@ def test_production_integrator_converges_at_fourth_order(felton):
     kw = dict(muscles=False, contact=False, release=False, t_max=0.05, output_dt=0.05)
     ref = simulate(b, "torque", method="dopri5", rtol=1e-13, atol=1e-14, **kw)
     errs = []
-    for h in (2e-4, 1e-4, 5e-5):
+    for h in (1e-3, 5e-4, 2.5e-4):
         r = simulate(b, "torque", method="rk4", hmax=h, **kw)
         errs.append(np.abs(r.q[-1] - ref.q[-1]).max())
     for e1, e2 in zip(errs, errs[1:]):
         assert math.log2(e1 / e2) == pytest.approx(4.0, abs=0.5), errs
+    assert errs[-1] > 1e-11, "errors must stay above the reference accuracy"
