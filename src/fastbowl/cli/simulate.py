@@ -22,7 +22,9 @@ def register(sub) -> None:
                    "a2, ts2, tr2; default: the bowler's own (felton2014: Appendix 11, the matched trial)")
     p.add_argument("--allow-out-of-bounds", action="store_true",
                    help="accept activation parameters outside the Table 8.1 bounds")
-    p.add_argument("--method", default="kutta_merson", help="integrator: kutta_merson (Merson's 4th order, the thesis's; measured best, docs/simulator.md), dopri5, bs3")
+    p.add_argument("--method", default="auto", help="integrator: auto (kutta_merson, the thesis's "
+                   "Merson 4th order; dopri5 when torque generators are on: both measured best, "
+                   "docs/simulator.md), kutta_merson, dopri5, bs3")
     p.add_argument("--rtol", type=float, default=1e-7, help="relative error tolerance")
     p.add_argument("--atol", type=float, default=1e-8, help="absolute error tolerance")
     p.add_argument("--output-dt", type=float, default=1e-3, help="time between output samples (s)")

@@ -174,7 +174,7 @@ def make_config(model: Model, mode: str, torques: np.ndarray | None, contact: bo
                        _cc_activation(model.bowler) if muscles else False)
 
 
-def simulate(bowler, mode: str = "torque", *, method: str = "kutta_merson", rtol: float = 1e-7,
+def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float = 1e-7,
              atol: float = 1e-8, output_dt: float = 1e-3, after_release_s: float = 0.0,
              t_max: float | None = None, torques: np.ndarray | None = None, contact: bool = True,
              release: bool = True, y0: np.ndarray | None = None, hmax: float = 1e-3,
@@ -191,11 +191,16 @@ def simulate(bowler, mode: str = "torque", *, method: str = "kutta_merson", rtol
     b = _as_bowler(bowler)
     if mode not in ("angle", "torque"):
         raise InputError(None, "mode", f"unknown mode {mode!r} (angle or torque)")
-    if method not in METHODS:
-        raise InputError(None, "method", f"unknown integrator {method!r} ({', '.join(METHODS)})")
+    if method != "auto" and method not in METHODS:
+        raise InputError(None, "method", f"unknown integrator {method!r} (auto, {', '.join(METHODS)})")
     model = build_model(b, mode)
     sim = make_config(model, mode, torques, contact, release, muscles, activations,
                       allow_out_of_bounds)
+    if method == "auto":
+        # measured (bench/integrators.py, docs/simulator.md): Kutta-Merson is the most accurate per
+        # cost on the smooth problems; with the torque generators' stiff, non-smooth CC states its
+        # error estimate rejects most steps and dopri5 is ~6x cheaper
+        method = "dopri5" if sim.muscles_on else "kutta_merson"
     tab = METHODS[method]()
     w = new_work()
     if y0 is None:
