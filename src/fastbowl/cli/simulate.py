@@ -15,6 +15,9 @@ def register(sub) -> None:
     p.add_argument("--mode", choices=("angle", "torque"), default="torque",
                    help="angle: every joint driven by its history; torque: the torque-driven joints free")
     p.add_argument("--out", required=True, help="output folder (replaced only when the run succeeds)")
+    p.add_argument("--performance", metavar="DIR",
+                   help="a `fastbowl process` folder: drive every joint with its recorded angles and "
+                   "start from its initial conditions (--mode angle)")
     p.add_argument("--torques", help="CSV of joint torques (column time, then joint names; Nm, "
                    "generalised q-positive sense; linear in time) for --mode torque")
     p.add_argument("--activations", help="TOML of activation profiles for --mode torque: tables "
@@ -107,7 +110,15 @@ def run(args) -> int:
         b = load_bowler(args.bowler)
         pack_activations({**b.get("torque", {}), "activations": acts}, args.activations,
                          allow_out_of_bounds=args.allow_out_of_bounds)
-    result = simulate(args.bowler, args.mode, method=args.method, rtol=args.rtol, atol=args.atol,
+    bowler = args.bowler
+    if args.performance:
+        if args.mode != "angle":
+            raise InputError(args.performance, None, "--performance drives the angle-driven model: use --mode angle")
+        from fastbowl.bowler import load_bowler
+        from fastbowl.simulate.performance_input import bowler_with_performance
+
+        bowler = bowler_with_performance(load_bowler(args.bowler), args.performance)
+    result = simulate(bowler, args.mode, method=args.method, rtol=args.rtol, atol=args.atol,
                       output_dt=args.output_dt, after_release_s=args.after_release, torques=torques,
                       activations=acts, allow_out_of_bounds=args.allow_out_of_bounds)
     with atomic_output_dir(args.out) as tmp:
