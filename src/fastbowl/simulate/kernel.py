@@ -46,6 +46,8 @@ class Work(NamedTuple):
     fd: np.ndarray       # [NF] first derivative w.r.t. q3
     fdd: np.ndarray      # [NF] second derivative
     th: np.ndarray       # [NA] absolute angles
+    cth: np.ndarray      # [NA] their cosines (computed once per evaluation, used by every point)
+    sth: np.ndarray      # [NA] their sines
     thd: np.ndarray      # [NA] angular velocities
     thb: np.ndarray      # [NA] bias angular accelerations
     Ja: np.ndarray       # [NA, NQ] angle Jacobians
@@ -71,7 +73,7 @@ def new_work() -> Work:
     return Work(
         np.zeros(NQ), np.zeros(NQ), np.zeros(NQ), np.zeros(NQ),
         np.zeros(NF), np.zeros(NF), np.zeros(NF),
-        np.zeros(NA), np.zeros(NA), np.zeros(NA), np.zeros((NA, NQ)),
+        np.zeros(NA), np.zeros(NA), np.zeros(NA), np.zeros(NA), np.zeros(NA), np.zeros((NA, NQ)),
         np.zeros((NP, 2)), np.zeros((NP, 2)), np.zeros((NP, 2)), np.zeros((NP, 2, NQ)),
         np.zeros((NQ, NQ)), np.zeros(NQ), np.zeros((NQ, NQ)), np.zeros(NQ),
         np.zeros((6, 2)), np.zeros(13), np.zeros(NQ), np.zeros(NQ),
@@ -207,6 +209,8 @@ def kinematics(kd, w):
             c = kd.ang_nz[k, a]
             thd += w.Ja[k, c] * u[c]
         w.th[k] = th
+        w.cth[k] = math.cos(th)
+        w.sth[k] = math.sin(th)
         w.thd[k] = thd
         w.thb[k] = thb
 
@@ -224,9 +228,8 @@ def kinematics(kd, w):
     for p in range(1, NP):
         par = kd.pt_parent[p]
         k = kd.pt_angle[p]
-        th = w.th[k]
-        ex = math.cos(th)
-        ey = math.sin(th)
+        ex = w.cth[k]
+        ey = w.sth[k]
         if kd.pt_perp[p] == 1:
             ex, ey = -ey, ex
         nx = -ey  # d(direction)/d(theta)
