@@ -145,47 +145,40 @@ def _add_passive(ang, angvel, passive, tau_out):
     tau_out[7] += bowling_elbow_torque(q28, -angvel[7], passive)
 
 
-@njit(cache=True)
-def joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out):
-    """Generalised torques on q21..q29 (tau_out[9], Nm, q-positive) and d(theta_CC)/dt
-    (dcc_out[12], rad/s) at time t (s from FFC). Allocates nothing."""
+@njit(cache=True, inline="always")
+def _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, joint_a):
     for j in range(9):
         tau_out[j] = 0.0
     for i in range(N_SEC):
         p = gen[i]
         th = generator_angle(i, ang, gen)
         a = activation_level(t, act[i])
-        w = solve_omega_cc(a, th, theta_cc[i], p)
+        if joint_a:
+            wj = min(max(-GEN_SIGN[i] * angvel[GEN_ANGLE[i]], p[WLO]), p[WHI])
+            w = solve_omega_cc_joint_a(a, diff_activation(wj, p), th, theta_cc[i], p)
+        else:
+            w = solve_omega_cc(a, th, theta_cc[i], p)
         dcc_out[i] = -w
         tau_out[GEN_TAU[i]] += GEN_TAU_SIGN[i] * p[KSEC] * (th - theta_cc[i])
     tau_out[BOWLING_SHOULDER_TAU] += (BOWLING_SHOULDER_SIGN * gen[BOWLING_SHOULDER, T0]
                                       * activation_level(t, act[BOWLING_SHOULDER]))
     _add_passive(ang, angvel, passive, tau_out)
+
+
+@njit(cache=True)
+def joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out):
+    """Generalised torques on q21..q29 (tau_out[9], Nm, q-positive) and d(theta_CC)/dt
+    (dcc_out[12], rad/s) at time t (s from FFC). Allocates nothing."""
+    _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, False)
 
 
 @njit(cache=True)
 def joint_torques_joint_a(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out):
     """As :func:`joint_torques`, but each generator's differential activation a(omega) is taken
     at its joint's concentric velocity (the thesis's own justification for fitting on joint
-    velocities, section 6.2.1.3) rather than at the CC velocity: the CC solve is then
-    monotone and closed-form. The simulator's default; see docs/torque-model.md."""
-    for j in range(9):
-        tau_out[j] = 0.0
-    for i in range(N_SEC):
-        p = gen[i]
-        th = generator_angle(i, ang, gen)
-        a = activation_level(t, act[i])
-        wj = -GEN_SIGN[i] * angvel[GEN_ANGLE[i]]
-        if wj < p[WLO]:
-            wj = p[WLO]
-        if wj > p[WHI]:
-            wj = p[WHI]
-        w = solve_omega_cc_joint_a(a, diff_activation(wj, p), th, theta_cc[i], p)
-        dcc_out[i] = -w
-        tau_out[GEN_TAU[i]] += GEN_TAU_SIGN[i] * p[KSEC] * (th - theta_cc[i])
-    tau_out[BOWLING_SHOULDER_TAU] += (BOWLING_SHOULDER_SIGN * gen[BOWLING_SHOULDER, T0]
-                                      * activation_level(t, act[BOWLING_SHOULDER]))
-    _add_passive(ang, angvel, passive, tau_out)
+    velocities, section 6.2.1.3) rather than at the CC velocity: the CC solve is then monotone
+    and closed-form. Selected by ``[torque] differential_activation_velocity = "joint"``."""
+    _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, True)
 
 
 @njit(cache=True)
