@@ -372,9 +372,12 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
                 out_x0[n_out] = x0
                 out_ball[n_out] = ball_on
                 n_out += 1
-        # the discrete state changes only between steps
-        set_state(kd, sim, w, t, y)
-        kinematics(kd, w)
+        # the discrete state changes only between steps. w already holds the kinematics at (t, y):
+        # from the FSAL last stage or the new first stage (release_g re-sets the same state);
+        # only a located release moved the state since
+        if released_now:
+            set_state(kd, sim, w, t, y)
+            kinematics(kd, w)
         changed = _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces)
         if released_now:
             # outputs before the release instant use the pre-release interval: linear is enough
