@@ -257,7 +257,9 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
     pen_prev = np.zeros(6)
     xprev = np.zeros(6)
     bounces = np.zeros(6, np.int64)
-    ball_on = True
+    # a plain (non-literal) boolean: numba would otherwise compile rhs, _step and assemble twice,
+    # once for Literal[bool](True) and once for bool
+    ball_on = n > 0
     t = 0.0
     t_stop = t_max
     t_rel = np.nan
