@@ -31,8 +31,16 @@ def test_flight_com_parabola_and_angular_momentum(felton):
     the parabola of its initial velocity; with the massless-segment functions held constant every
     internal force and torque (springs, driven joints) is internal and the angular momentum about
     the COM is conserved. (The thesis's functions of the ABSOLUTE trunk angle are not rotation
-    invariant, so with them the angular momentum is not conserved — checked too.)"""
-    b = variant(felton, constant_trunk_functions)
+    invariant, so with them the angular momentum is not conserved — checked too.) The hand-ball
+    damper acts along the hand's axes on the relative velocity in the hand frame, so it is not a
+    central force and exerts a small couple (measured: 2e-4 N m s over 0.25 s with the matched
+    initial conditions); it is switched off here, the springs (central) stay on."""
+
+    def edit(d):
+        constant_trunk_functions(d)
+        d["ball"]["damping"] = 0.0
+
+    b = variant(felton, edit)
     r = simulate(b, "torque", muscles=False, contact=False, release=False, t_max=0.25, rtol=1e-10, atol=1e-11,
                  output_dt=5e-4)
     t = r.time

@@ -19,9 +19,10 @@ from fastbowl.bowler import JOINTS, Bowler, load_bowler
 from fastbowl.errors import InputError
 from fastbowl.model import Model, build_model
 from fastbowl.model import layout as L
+from fastbowl.muscles.model import joint_torques, joint_torques_joint_a
 from fastbowl.simulate import integrator as I
-from fastbowl.simulate.kernel import (NQ, TRUNK, assemble, cholesky_solve, kinematics, new_work,
-                                      reduce_system)
+from fastbowl.simulate.kernel import (NQ, TRUNK, _anat_kernel, assemble, cholesky_solve, kinematics,
+                                      new_work, reduce_system)
 from fastbowl.simulate.tableaus import METHODS
 
 STATUS_TEXT = {I.RELEASED: "ok", I.NO_RELEASE: "ok", I.DIVERGED_NONFINITE: "diverged",
@@ -230,6 +231,14 @@ def _sample(model, sim, w, t, y, x0, ball_on):
     I.set_state(kd, sim, w, t, y)
     kinematics(kd, w)
     I._torques(sim, t, w.tau)
+    if sim.muscles_on:
+        # the torque generators and passive torques, exactly as the right-hand side adds them
+        _anat_kernel(w)
+        c0 = 2 * sim.free.shape[0] + I.N_IMPULSE
+        gen_torques = joint_torques if sim.cc_activation else joint_torques_joint_a
+        gen_torques(t, w.ang, w.angvel, np.ascontiguousarray(y[c0:c0 + 12]), sim.gen, sim.act,
+                    sim.pas, w.tau9, w.dcc)
+        w.tau[:9] += w.tau9
     assemble(kd, w, x0, ball_on, sim.contact_on)
     M = w.M.copy()
     F = w.F.copy()
