@@ -4,8 +4,9 @@
 
 rhs_us: one right-hand side (kinematics, forces, mass matrix, reduction, solve) of the
 torque-driven model with its muscles, warm. simulate_angle_ms / simulate_torque_ms: one
-reference simulation from front foot contact to ball release (angle mode releases at the
-stand-in release angle; torque mode is integrated over the same duration), integration only.
+reference simulation from front foot contact to ball release (both modes release when the bowling
+shoulder reaches the bowler's release angle; torque mode is the matched trial, Appendix 11
+activations), integration only.
 sims_per_s_all_cores: angle-mode simulations per second with one process per core.
 Both wall and process-CPU medians are printed: on a shared machine the CPU figure is the
 steadier one.
@@ -60,13 +61,15 @@ def _rhs_us(n_calls: int, repeats: int):
 
 
 def _sim_ms(mode: str, runs: int, t_max: float | None):
+    from fastbowl.bowler import load_bowler
     from fastbowl.simulate import simulate
 
-    simulate("felton2014", mode, observe=False, t_max=t_max)  # warm (JIT)
+    b = load_bowler("felton2014")
+    simulate(b, mode, observe=False, t_max=t_max)  # warm (JIT)
     wall, cpu, rhs = [], [], 0
     for _ in range(runs):
         c0 = time.process_time()
-        r = simulate("felton2014", mode, observe=False, t_max=t_max)
+        r = simulate(b, mode, observe=False, t_max=t_max)
         cpu.append((time.process_time() - c0) * 1e3)
         wall.append(r.summary["wall_time_s"] * 1e3)
         rhs = r.summary["rhs_evaluations"]
@@ -75,10 +78,18 @@ def _sim_ms(mode: str, runs: int, t_max: float | None):
     return statistics.median(wall), statistics.median(cpu), rhs, released, t_end
 
 
+_BOWLER = None
+
+
 def _one(_):
+    # a study loads its bowler once and simulates it many times: so does each worker here
+    global _BOWLER
+    from fastbowl.bowler import load_bowler
     from fastbowl.simulate import simulate
 
-    return simulate("felton2014", "angle", observe=False).summary["released"]
+    if _BOWLER is None:
+        _BOWLER = load_bowler("felton2014")
+    return simulate(_BOWLER, "angle", observe=False).summary["released"]
 
 
 def _throughput(n: int) -> float:
@@ -102,7 +113,7 @@ def main() -> None:
     first = time.perf_counter() - t0
     rhs = _rhs_us(2000, 15)
     a_wall, a_cpu, a_rhs, a_rel, a_t = _sim_ms("angle", args.runs, None)
-    t_wall, t_cpu, t_rhs, t_rel, t_t = _sim_ms("torque", args.runs, a_t)
+    t_wall, t_cpu, t_rhs, t_rel, t_t = _sim_ms("torque", args.runs, None)
     out = {
         "rhs_us": round(rhs["torque"][0], 2),
         "rhs_us_cpu": round(rhs["torque"][1], 2),
@@ -115,7 +126,8 @@ def main() -> None:
         "simulate_torque_ms_cpu": round(t_cpu, 2),
         "simulate_torque_rhs_evaluations": t_rhs,
         "simulate_torque_released": t_rel,
-        "simulated_duration_s": a_t,
+        "simulated_duration_angle_s": a_t,
+        "simulated_duration_torque_s": t_t,
         "sims_per_s_all_cores": round(_throughput(4 * (os.cpu_count() or 1)), 2),
         "first_simulation_s_incl_import_and_jit_load": round(first, 2),
         "runs": args.runs,

@@ -43,7 +43,8 @@ _WOB = {"mass", "com", "inertia", "stiffness", "damping", "source", "length", "s
 _CONTACT = {"natural_length", "vertical_stiffness", "vertical_damping", "horizontal_stiffness",
             "horizontal_damping", "source", "stand_in", "reasoning"}
 _BALL = {"mass", "distance_from_wrist", "stiffness", "damping", "source", "stand_in", "reasoning"}
-_TF = {"a0", "a", "b", "omega", "rmse", "r2", "source", "stand_in", "reasoning", "n_samples", "trials"}
+_TF = {"a0", "a", "b", "omega", "rmse", "r2", "source", "stand_in", "reasoning", "n_samples", "trials",
+       "calibrated_release_value", "calibration"}
 _DRV = {"time", "angle", "used_in", "source", "stand_in", "reasoning"}
 _INIT = {"front_toe", "com_velocity", "trunk_angle", "trunk_angular_velocity", "source", "joints"}
 _INIT_J = {"angle", "velocity", "source"}

@@ -91,6 +91,26 @@ def test_bit_flip_in_frame_count_parameter(tmp_path, c3d_dir):
         read_c3d(str(f))
 
 
+def test_frames_ending_on_a_block_boundary_are_not_a_corrupt_count(tmp_path):
+    """ezc3d pads data that already ends on a 512-byte block with one more whole block: with one
+    point (16 bytes a frame) and 32 frames the padding holds 32 more "frames" of zeros. That is
+    padding, not a wrong frame count (found with a synthetic delivery of 64 frames x 504 bytes)."""
+    import numpy as np
+
+    c = ezc3d.c3d()
+    c["parameters"]["POINT"]["RATE"]["value"] = [300.0]
+    c["parameters"]["POINT"]["LABELS"]["value"] = ("M1",)
+    pts = np.ones((4, 1, 32))
+    pts[:3] = np.arange(96, dtype=float).reshape(3, 1, 32)
+    c["data"]["points"] = pts
+    f = tmp_path / "aligned.c3d"
+    c.write(str(f))
+    ds = int(ezc3d.c3d(str(f))["parameters"]["POINT"]["DATA_START"]["value"][0])
+    assert f.stat().st_size - (ds - 1) * 512 - 32 * 16 >= 512  # the extra block is there
+    tr = read_c3d(str(f))
+    assert tr.n_frames == 32
+
+
 def test_header_and_parameter_flipped_together_is_refused(tmp_path, c3d_dir, capsys):
     raw = bytearray((c3d_dir / "Qualisys.c3d").read_bytes())
     c = ezc3d.c3d(str(c3d_dir / "Qualisys.c3d"))

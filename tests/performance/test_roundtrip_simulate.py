@@ -39,8 +39,17 @@ def trip(sim, tmp_path_factory, bowler):
 
 def test_instants(trip, sim):
     assert abs(trip["t_ffc"] - PRE) < FRAME
-    assert abs(trip["k_win"] * FRAME - (PRE + sim.release_time)) < FRAME  # release window start
-    assert trip["t_br"] > PRE + sim.release_time  # the 2 cm rule comes after the separation
+    # release window (section 7.2.2.2): from the last frame the ball-wrist distance is within 5 mm
+    # of its held value (the hand-ball spring stretches before release as the ball is whipped)
+    # to the 2 cm rule, which comes after the separation; the simulation's release is inside
+    assert trip["k_win"] * FRAME <= PRE + sim.release_time + FRAME
+    assert trip["t_br"] > PRE + sim.release_time
+    # the window start agrees, to a frame, with the same rule applied to the true distance
+    frames = np.arange(trip["k_br"]) * FRAME - PRE
+    d = np.hypot(*(sim.points["ball"] - sim.points["bowling_wrist"]).T)
+    d_true = np.interp(frames, sim.time, d)
+    inside = np.nonzero((frames >= 0.0) & (np.abs(d_true - trip["held"]) <= 0.005))[0]
+    assert abs(trip["k_win"] - inside[-1]) <= 1
 
 
 def test_joint_angles(trip, sim):

@@ -56,18 +56,31 @@ def test_torque_mode_without_generators_is_a_clear_error(felton):
     assert "torque" in str(exc.value)
 
 
-@pytest.mark.xfail(strict=True, reason="the matched trial of thesis chapter 8 is not reproduced yet "
-                   "with the stand-in trunk functions and joint histories (see README)")
-def test_matched_trial_reproduces_the_recorded_delivery(felton):
-    """Comparison with published figures (thesis section 8.4, Table 5.4 trial 1, Table 5.5):
-    ball 35.3 m/s +-3%, COM velocity at release (2.99, 0.50) m/s +-0.3 m/s per component,
-    net impulse (-195, +166) N s +-15% per component, no penalties."""
-    r = simulate(felton, "torque")
-    s = r.summary
-    assert s["released"]
+@pytest.fixture(scope="module")
+def matched():
+    return simulate(load_bowler("felton2014"), "torque")
+
+
+def test_matched_trial_reproduces_the_recorded_delivery(matched):
+    """The built-in bowler, torque-driven with the Appendix 11 activations and initial conditions
+    (stand-ins calibrated by tools/calibrate_matched.py), against the recorded trial 1 with the
+    issue's tolerances: ball 35.3 m/s +-3% (thesis section 8.4: S4 0.03 %), COM velocity at
+    release (2.99, 0.50) m/s +-0.3 m/s per component (Table 5.4), net impulse (-195, +166) N s
+    +-15 % per component (Table 5.5, measured by the force plate)."""
+    s = matched.summary
+    assert s["status"] == "ok" and s["released"]
     assert s["ball_release_speed_mps"] == pytest.approx(35.3, rel=0.03)
     assert s["com_velocity_release_mps"][0] == pytest.approx(2.99, abs=0.3)
     assert s["com_velocity_release_mps"][1] == pytest.approx(0.50, abs=0.3)
     assert s["net_impulse_Ns"][0] == pytest.approx(-195.0, rel=0.15)
     assert s["net_impulse_Ns"][1] == pytest.approx(166.0, rel=0.15)
-    assert not s["penalties_incurred"]
+    # the thesis's contact phase (FFC to release) of fast bowlers is about 0.1 s (Figure 8.11)
+    assert 0.08 < s["release_time_s"] < 0.16
+
+
+@pytest.mark.xfail(strict=True, reason="the front ankle plantarflexes ~12 deg beyond the Table 8.2 "
+                   "bound (150 deg) at impact: the front heel starts 5.5 cm inside its contact spring "
+                   "with the thesis's initial angles and natural lengths (README, docs/simulator.md)")
+def test_matched_trial_incurs_no_penalties(matched):
+    """Thesis section 8.4: none of the penalties was incurred by the matched simulation."""
+    assert not matched.summary["penalties_incurred"], matched.summary["penalties"]

@@ -11,7 +11,8 @@ the header or the data goes unnoticed. :func:`read_c3d` therefore checks, and ra
 - the header disagrees with the parameters (point count, rates, analog samples, data start);
   header frame words that disagree with POINT:FRAMES are only a warning, because readers
   (ezc3d included) use POINT:FRAMES and real files (the Optotrak sample) carry such headers;
-- the file holds more whole frames than POINT:FRAMES declares (beyond 512-byte padding);
+- the file holds more whole frames than POINT:FRAMES declares (beyond one 512-byte block of
+  padding);
 - ezc3d returned a different number of frames than the header declares;
 - a coordinate or analog value is non-finite or absurd (|x| > 1e5 m, |analog| > 1e12): the
   tell-tale of a flipped exponent bit in a float data block.
@@ -260,7 +261,9 @@ def read_c3d(path: str | os.PathLike) -> C3DTrial:
         elif size < expected:
             raise InputError(src, "data", f"truncated: the file declares {n_frames} frames "
                              f"({expected} bytes) but has {size} bytes ({in_file} whole frames)")
-        if in_file > n_frames and size - expected >= 512:
+        # writers pad the data to a 512-byte block, and ezc3d adds a whole block when the frames
+        # already end on one: up to 512 bytes after the last frame are padding
+        if in_file > n_frames and size - expected > 512:
             raise InputError(src, "POINT:FRAMES", f"the file holds {in_file} frames but declares "
                              f"{n_frames} (header and POINT:FRAMES): a corrupt frame count?")
     else:

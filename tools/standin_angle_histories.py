@@ -1,0 +1,65 @@
+"""Stand-in angle histories of the nine torque-driven joints for the ANGLE-driven mode.
+
+The thesis drives its angle-driven model with the recorded joint angles of each trial (chapter 7);
+none is printed. The torque-driven matched trial (chapter 8) reproduced the recorded joint angles
+to 1.8 deg RMS (Table 8.4), so its kinematics are the closest available stand-in for the record:
+this tool runs the built-in bowler torque-driven (its Appendix 11 activations and initial
+conditions, and its calibrated stand-ins) and prints, as bowler-file [drivers.*] tables, each
+torque-driven joint's anatomical angle sampled every DT from front foot contact to ball release,
+then held. The four joints that are angle-driven in both modes are left as they are.
+
+    python tools/standin_angle_histories.py > /tmp/drivers.toml
+
+Driven by these histories the angle-driven model repeats the torque-driven run up to the spline
+interpolation error (tests/simulate/test_torque_mode.py checks this).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+TORQUE_DRIVEN = ("front_mtp", "front_ankle", "front_knee", "front_hip", "back_hip",
+                 "front_shoulder", "bowling_wrist", "bowling_elbow", "bowling_shoulder")
+DT = 0.005  # s: 5 ms knots (quintic splines; the fastest joint, the wrist, changes ~1 deg/ms)
+
+
+def histories(bowler="felton2014"):
+    from fastbowl.simulate import simulate
+
+    r = simulate(bowler, "torque", output_dt=DT / 5)
+    t_rel = r.summary["release_time_s"]
+    if t_rel is None:
+        raise SystemExit("the torque-driven run does not release: no histories to take")
+    n_knots = int(np.floor(t_rel / DT + 1e-9)) + 1
+    knots = [i * DT for i in range(n_knots)]
+    if t_rel - knots[-1] > 1e-6:
+        knots.append(t_rel)
+    out = {}
+    for j in TORQUE_DRIVEN:
+        a = np.unwrap(r.joint_angles[j])
+        vals = np.interp(knots, r.time, a)
+        # hold after release: two more knots at the release value keep the spline flat there
+        t = knots + [knots[-1] + 0.05, 0.3]
+        v = list(vals) + [vals[-1], vals[-1]]
+        out[j] = (t, v)
+    return out, t_rel
+
+
+def main() -> None:
+    h, t_rel = histories()
+    for j, (t, v) in h.items():
+        print(f"[drivers.{j}]")
+        print(f"time = [{', '.join(f'{x:.4f}' for x in t)}]")
+        print(f"angle = [{', '.join(f'{x:.6f}' for x in v)}]")
+        print('used_in = "angle"')
+        print('source = "stand-in: tools/standin_angle_histories.py (the torque-driven matched run of this '
+              'bowler, sampled every 5 ms to its release, then held)"')
+        print("stand_in = true")
+        print(f'reasoning = "no recorded history is printed in the thesis; the torque-driven matched trial '
+              f'reproduced the recorded angles to 1.8 deg RMS (Table 8.4), so its kinematics stand in for the '
+              f'record (release at {t_rel:.4f} s)"')
+        print()
+
+
+if __name__ == "__main__":
+    main()
