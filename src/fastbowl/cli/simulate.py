@@ -26,8 +26,9 @@ def register(sub) -> None:
     p.add_argument("--allow-out-of-bounds", action="store_true",
                    help="accept activation parameters outside the Table 8.1 bounds")
     p.add_argument("--method", default="auto", help="integrator: auto (kutta_merson, the thesis's "
-                   "Merson 4th order; dopri5 when torque generators are on: both measured best, "
-                   "docs/simulator.md), kutta_merson, dopri5, bs3")
+                   "Merson 4th order; ark436, implicit in the CC angles, when torque generators "
+                   "are on: both measured best, docs/simulator.md), kutta_merson, dopri5, bs3, "
+                   "rk4, ark324, ark436, ark548")
     p.add_argument("--rtol", type=float, default=1e-7, help="relative error tolerance")
     p.add_argument("--atol", type=float, default=1e-8, help="absolute error tolerance")
     p.add_argument("--output-dt", type=float, default=1e-3, help="time between output samples (s)")

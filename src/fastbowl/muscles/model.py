@@ -38,7 +38,8 @@ from fastbowl.muscles.passive import (
     ANK_NEUTRAL, RE_ANKLE, RE_HIP, RE_KNEE, bowling_elbow_torque, front_mtp_torque,
     riener_edrich_ankle, riener_edrich_hip, riener_edrich_knee,
 )
-from fastbowl.muscles.sec import initial_theta_cc, solve_omega_cc, solve_omega_cc_joint_a
+from fastbowl.muscles.sec import (initial_theta_cc, solve_omega_cc, solve_omega_cc_joint_a,
+                                  solve_omega_cc_stage)
 from fastbowl.muscles.torque_surface import KSEC, T0, THOFF, WHI, WLO, diff_activation
 
 PI = math.pi
@@ -158,6 +159,40 @@ def _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out
             w = solve_omega_cc_joint_a(a, diff_activation(wj, p), th, theta_cc[i], p)
         else:
             w = solve_omega_cc(a, th, theta_cc[i], p)
+        dcc_out[i] = -w
+        tau_out[GEN_TAU[i]] += GEN_TAU_SIGN[i] * p[KSEC] * (th - theta_cc[i])
+    tau_out[BOWLING_SHOULDER_TAU] += (BOWLING_SHOULDER_SIGN * gen[BOWLING_SHOULDER, T0]
+                                      * activation_level(t, act[BOWLING_SHOULDER]))
+    _add_passive(ang, angvel, passive, tau_out)
+
+
+@njit(cache=True)
+def joint_torques_stage(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, hg,
+                        joint_a):
+    """:func:`joint_torques` (``joint_a`` False) or :func:`joint_torques_joint_a` (True), with
+    the CC angles optionally taken implicitly, as in a diagonally implicit Runge-Kutta stage.
+
+    hg = 0: exactly those functions (theta_cc given). hg > 0: on entry theta_cc holds each
+    stage's explicit part r, and the CC angle is the stage value theta_CC = r - hg omega_CC with
+    omega_CC from the balance at that theta_CC (sec.solve_omega_cc_stage); theta_cc is
+    overwritten with it, and dcc_out = -omega_CC, the torques use it. The model is unchanged:
+    only where in the step the balance is evaluated.
+    """
+    if hg <= 0.0:
+        _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, joint_a)
+        return
+    for j in range(9):
+        tau_out[j] = 0.0
+    for i in range(N_SEC):
+        p = gen[i]
+        th = generator_angle(i, ang, gen)
+        a = activation_level(t, act[i])
+        a_diff = -1.0
+        if joint_a:
+            wj = min(max(-GEN_SIGN[i] * angvel[GEN_ANGLE[i]], p[WLO]), p[WHI])
+            a_diff = diff_activation(wj, p)
+        w = solve_omega_cc_stage(a, a_diff, th, theta_cc[i], hg, p)
+        theta_cc[i] = theta_cc[i] - hg * w
         dcc_out[i] = -w
         tau_out[GEN_TAU[i]] += GEN_TAU_SIGN[i] * p[KSEC] * (th - theta_cc[i])
     tau_out[BOWLING_SHOULDER_TAU] += (BOWLING_SHOULDER_SIGN * gen[BOWLING_SHOULDER, T0]

@@ -160,3 +160,75 @@ def solve_omega_cc_joint_a(activation, a_diff, theta, theta_cc, p):
     if y <= p[YHI]:
         return p[WHI]
     return omega_of_t_omega(y, p)[0]
+
+
+@njit(cache=True)
+def solve_omega_cc_stage(activation, a_diff, theta, r, hg, p):
+    """CC velocity of an implicit (diagonally implicit Runge-Kutta) stage for theta_CC.
+
+    The stage value of the CC angle is theta_CC = r - hg omega_CC (r: the stage's explicit part,
+    hg = h a_ii > 0: step times the diagonal coefficient; d(theta_CC)/dt = -omega_CC), and the
+    balance A T_MVC(theta, omega_CC) = k_SEC (theta - theta_CC) must hold at it, so omega_CC solves
+
+        f(y) = g y a(omega(y)) - k_SEC hg omega(y) - k_SEC (theta - r) = 0,  y = T_omega(omega_CC),
+
+    g = A T_theta, a = the sigmoid at omega (``a_diff < 0``, the thesis's "contractile" reading)
+    or the given joint-velocity value (``a_diff >= 0``, the "joint" reading). Returns omega_CC;
+    the caller sets theta_CC = r - hg omega_CC. The same physics as solve_omega_cc (the balance
+    is the model's), only evaluated at the end of the implicit stage. Clamped to [WLO, WHI]
+    exactly as solve_omega_cc (the clamped value still satisfies theta_CC = r - hg omega).
+
+    The term -k_SEC hg omega(y) is strictly increasing in y, so f is monotone, and the root unique
+    and continuous in the inputs, whenever k_SEC hg exceeds the largest rise of g P(omega) (the
+    sigmoid bumps of docs/torque-model.md, <= 0.1 Nm over ~0.2 rad/s: any hg > ~1e-6 s for the
+    thesis generators), and also when g = 0 (T_theta clipped at zero), where the explicit form
+    has no solution except the clamp and switches between WLO and WHI (the CC then follows the
+    joint: theta_SEC -> 0, the exact sliding-mode limit).
+    """
+    kh = p[KSEC] * hg
+    target = p[KSEC] * (theta - r)
+    g = activation * t_theta(theta, p)
+    fixed = a_diff >= 0.0
+    if fixed:
+        g = g * a_diff
+    # f at the bracket ends: y = YLO <-> omega = WHI, y = YHI <-> omega = WLO
+    if fixed:
+        flo = g * p[YLO] - kh * p[WHI] - target
+        fhi = g * p[YHI] - kh * p[WLO] - target
+    else:
+        flo = g * p[PHI] - kh * p[WHI] - target
+        fhi = g * p[PLO] - kh * p[WLO] - target
+    if fhi <= 0.0:
+        return p[WLO]
+    if flo >= 0.0:
+        return p[WHI]
+    lo = p[YLO]
+    hi = p[YHI]
+    scale = abs(target) + g * p[T0] + kh * p[WHI]
+    tol = REL_TOL * scale
+    # first guess: the linear interpolation of f between the bracket ends (exact when g = 0 and
+    # omega(y) ~ linear), then safeguarded Newton
+    y = lo + (hi - lo) * (-flo) / (fhi - flo)
+    w = 0.0
+    for _ in range(MAX_ITER):
+        w, dw = omega_of_t_omega(y, p)
+        if fixed:
+            a = 1.0
+            da = 0.0
+        else:
+            a, da = _sigmoid(w, p)
+        f = g * y * a - kh * w - target
+        if abs(f) <= tol:
+            return w
+        if f < 0.0:
+            lo = y
+        else:
+            hi = y
+        if hi - lo <= 1e-15 * (abs(y) + p[T0]):
+            return w
+        df = g * (a + y * da * dw) - kh * dw
+        yn = y - f / df if df > 0.0 else 0.5 * (lo + hi)
+        if not (yn > lo and yn < hi):
+            yn = 0.5 * (lo + hi)
+        y = yn
+    return w

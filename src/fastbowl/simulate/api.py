@@ -198,9 +198,11 @@ def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float 
                       allow_out_of_bounds)
     if method == "auto":
         # measured (bench/integrators.py, docs/simulator.md): Kutta-Merson is the most accurate per
-        # cost on the smooth problems; with the torque generators' stiff, non-smooth CC states its
-        # error estimate rejects most steps and dopri5 is ~6x cheaper
-        method = "dopri5" if sim.muscles_on else "kutta_merson"
+        # cost on the smooth problems; with the torque generators on, the CC angles are stiff
+        # (to ~5e6 /s) and switch (T_theta = 0): the IMEX pair ark436, implicit in the CC angles
+        # only, takes ~6x fewer right-hand sides than dopri5 for smaller errors ("torque mode
+        # stiffness" in docs/simulator.md)
+        method = "ark436" if sim.muscles_on else "kutta_merson"
     tab = METHODS[method]()
     w = new_work()
     if y0 is None:

@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from fastbowl.model import layout as L
-from fastbowl.muscles.model import joint_torques, joint_torques_joint_a
+from fastbowl.muscles.model import joint_torques, joint_torques_joint_a, joint_torques_stage
 from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, assemble, cholesky_solve,
                                       fill_driven, kinematics, reduce_system, trunk_functions)
 
@@ -62,6 +62,9 @@ class Tableau(NamedTuple):
     order: int      # order used in the step-size exponent (the lower of the pair)
     fsal: bool
     adaptive: bool
+    ai: np.ndarray  # [s, s] implicit (ESDIRK) coefficients of an IMEX additive pair, used for the
+                    # CC-angle states (all zero for an explicit method); b, e, c are shared
+    imex: bool      # additive implicit-explicit pair: CC angles implicit, the rest explicit
 
 
 def n_states(sim: SimConfig) -> int:
@@ -105,8 +108,12 @@ def set_state(kd, sim, w, t, y):
 
 
 @njit(cache=True)
-def rhs(kd, sim, w, t, y, x0, ball_on, dydt):
-    """dy/dt; returns False if the mass matrix could not be factorised."""
+def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg=0.0):
+    """dy/dt; returns False if the mass matrix could not be factorised.
+
+    hg > 0 (IMEX stages, see _step): y's CC angles hold the stage's explicit part r and are
+    replaced by the implicit stage values r - hg omega_CC (muscles.model.joint_torques_stage).
+    """
     nf = sim.free.shape[0]
     set_state(kd, sim, w, t, y)
     kinematics(kd, w)
@@ -114,7 +121,10 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt):
     if sim.muscles_on:
         c0 = 2 * nf + N_IMPULSE
         anatomical_angles(w)
-        if sim.cc_activation:
+        if hg > 0.0:
+            joint_torques_stage(t, w.ang, w.angvel, y[c0:c0 + 12], sim.gen, sim.act, sim.pas,
+                                w.tau9, w.dcc, hg, not sim.cc_activation)
+        elif sim.cc_activation:
             joint_torques(t, w.ang, w.angvel, y[c0:c0 + 12], sim.gen, sim.act, sim.pas, w.tau9, w.dcc)
         else:
             joint_torques_joint_a(t, w.ang, w.angvel, y[c0:c0 + 12], sim.gen, sim.act, sim.pas,
@@ -210,9 +220,23 @@ def _err_norm(y, ynew, err, rtol, atol):
 
 @njit(cache=True)
 def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err):
-    """One explicit RK step from (t, y) with stage 0 already in k[0]. Returns False on a failed solve."""
+    """One Runge-Kutta step from (t, y) with stage 0 already in k[0]. Returns False on a failed
+    solve.
+
+    Explicit tableau: every component explicit. IMEX pair (tab.imex, muscles on): the 12 CC
+    angles use the ESDIRK coefficients tab.ai, each stage implicit in them (the stage's CC
+    balance is solved with theta_CC = r + h a_ii dtheta_CC/dt, inside rhs), everything else the
+    explicit tab.a; the stages' slopes k are shared and so are b and e (Kennedy & Carpenter
+    2003 additive Runge-Kutta). The implicit part makes the stiff CC states (eigenvalues to
+    ~5e6 /s, docs/simulator.md) cost nothing in step size.
+    """
     s = tab.b.shape[0]
     n = y.shape[0]
+    c0 = n
+    c1 = n
+    if tab.imex and sim.muscles_on:
+        c0 = 2 * sim.free.shape[0] + N_IMPULSE
+        c1 = c0 + 12
     ok = True
     for st in range(1, s):
         for i in range(n):
@@ -220,7 +244,15 @@ def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err):
             for j in range(st):
                 acc += tab.a[st, j] * k[j, i]
             ytmp[i] = y[i] + h * acc
-        ok = rhs(kd, sim, w, t + tab.c[st] * h, ytmp, x0, ball_on, k[st]) and ok
+        hg = 0.0
+        if c1 > c0:
+            for i in range(c0, c1):
+                acc = 0.0
+                for j in range(st):
+                    acc += tab.ai[st, j] * k[j, i]
+                ytmp[i] = y[i] + h * acc
+            hg = h * tab.ai[st, st]
+        ok = rhs(kd, sim, w, t + tab.c[st] * h, ytmp, x0, ball_on, k[st], hg) and ok
     for i in range(n):
         acc = 0.0
         ea = 0.0
