@@ -265,6 +265,22 @@ def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err):
 
 
 @njit(cache=True)
+def _imex_first_stage(sim, tab, k):
+    """IMEX pair, after k[0] was evaluated at the new state: its CC-angle slopes become the last
+    implicit stage's (stiffly accurate ESDIRK: that stage IS the new CC state), not the fresh
+    explicit CC solve at the new state. The explicit solve would multiply the O(h^p) difference
+    between the ERK's new joint angles and the last stage's by the CC stiffness (to ~5e7 /s),
+    or, with T_theta = 0, switch between the bracket ends: garbage in k[0] and an O(h) error
+    estimate (measured: 5 us steps instead of 50 us around 7 ms of the reference run, 3x the
+    evaluations over 0.3 s)."""
+    if tab.imex and sim.muscles_on:
+        c0 = 2 * sim.free.shape[0] + N_IMPULSE
+        s = tab.b.shape[0]
+        for i in range(c0, c0 + 12):
+            k[0, i] = k[s - 1, i]
+
+
+@njit(cache=True)
 def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
               max_steps, after_release):
     """Integrate from t = 0 until release (+ ``after_release`` s of free ball flight) or t_max.
@@ -372,6 +388,7 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
         else:
             ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0])
             n_rhs += 1
+            _imex_first_stage(sim, tab, k)
         released_now = False
         if sim.release_on and ball_on:
             g = release_g(kd, sim, w, t, y)
@@ -432,6 +449,7 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
         if changed or released_now:
             ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0])
             n_rhs += 1
+            _imex_first_stage(sim, tab, k)
         if not ok:
             status = DIVERGED_SOLVE
             break
