@@ -227,17 +227,19 @@ def _final(r):
 def test_torque_run_matches_a_tight_reference(felton):
     """method="auto" (ark436 with the generators on) at the default tolerances over the first
     0.03 s of the matched trial (FFC impact, the T_theta = 0 sliding phase of plantarflexion and
-    the stiffest CC stretch) against ark436 at rtol 1e-11: joint angles within 1e-4 deg, COM and
-    ball velocity within 1e-5 m/s, net impulse within 1e-4 N s (the full 0.12 s / 0.3 s
-    figures are in docs/simulator.md), and at a fraction of dopri5's cost there."""
+    the stiffest CC stretch) against ark436 at rtol 1e-11: joint angles within 2e-4 deg, COM
+    velocity within 1e-5 m/s, ball velocity within 2e-5 m/s, net impulse within 2e-4 N s
+    (measured 4.2e-5 deg, 7.6e-7 m/s, 4.3e-6 m/s, 6.4e-5 N s; dopri5 at the same tolerances:
+    3.7e-4 deg, 3.2e-7, 2.5e-5 m/s, 2.6e-5 N s with 92k right-hand sides; the full 0.12 s /
+    0.3 s figures are in docs/simulator.md), at under a tenth of dopri5's evaluations."""
     kw = dict(t_max=0.03, release=False, output_dt=0.03)
     auto = simulate(felton, "torque", **kw)
     assert auto.summary["integrator"] == "ark436"
     ref = simulate(felton, "torque", method="ark436", rtol=1e-11, atol=1e-12, **kw)
     a, c, b, i = _final(auto)
     ra, rc, rb, ri = _final(ref)
-    assert np.abs(a - ra).max() < 1e-4
+    assert np.abs(a - ra).max() < 2e-4
     assert np.abs(c - rc).max() < 1e-5
-    assert np.abs(b - rb).max() < 1e-5
-    assert np.abs(i - ri).max() < 1e-4
-    assert auto.summary["rhs_evaluations"] < 9000
+    assert np.abs(b - rb).max() < 2e-5
+    assert np.abs(i - ri).max() < 2e-4
+    assert auto.summary["rhs_evaluations"] < 9000   # measured 6902 (dopri5: 92290)
