@@ -5,13 +5,14 @@ none is printed. The torque-driven matched trial (chapter 8) reproduced the reco
 to 1.8 deg RMS (Table 8.4), so its kinematics are the closest available stand-in for the record:
 this tool runs the built-in bowler torque-driven (its Appendix 11 activations and initial
 conditions, and its calibrated stand-ins) and prints, as bowler-file [drivers.*] tables, each
-torque-driven joint's anatomical angle sampled every DT from front foot contact to ball release,
-then held. The four joints that are angle-driven in both modes are left as they are.
+torque-driven joint's anatomical angle sampled every 0.5 ms over the impact (0-15 ms) and every
+5 ms from there to ball release, then held. The four joints that are angle-driven in both modes are left as they are.
 
     python tools/standin_angle_histories.py > /tmp/drivers.toml
 
-Driven by these histories the angle-driven model repeats the torque-driven run up to the spline
-interpolation error (tests/simulate/test_torque_mode.py checks this).
+Driven by these histories the angle-driven model follows the torque-driven run only roughly
+(README, "matched trial"): its initial joint velocities are the splines' end derivatives, and the
+run is sensitive to the contact velocities at the impact.
 """
 
 from __future__ import annotations
@@ -21,17 +22,20 @@ import numpy as np
 TORQUE_DRIVEN = ("front_mtp", "front_ankle", "front_knee", "front_hip", "back_hip",
                  "front_shoulder", "bowling_wrist", "bowling_elbow", "bowling_shoulder")
 DT = 0.005  # s: 5 ms knots (quintic splines; the fastest joint, the wrist, changes ~1 deg/ms)
+DT_IMPACT, T_IMPACT = 0.0005, 0.015  # 0.5 ms knots over the impact: the ankle and knee change fastest
+# there, and the splines' derivatives at t = 0 are the angle-driven model's initial joint velocities
 
 
 def histories(bowler="felton2014"):
     from fastbowl.simulate import simulate
 
-    r = simulate(bowler, "torque", output_dt=DT / 5)
+    r = simulate(bowler, "torque", output_dt=DT_IMPACT / 5)
     t_rel = r.summary["release_time_s"]
     if t_rel is None:
         raise SystemExit("the torque-driven run does not release: no histories to take")
+    early = [i * DT_IMPACT for i in range(int(round(T_IMPACT / DT_IMPACT)))]
     n_knots = int(np.floor(t_rel / DT + 1e-9)) + 1
-    knots = [i * DT for i in range(n_knots)]
+    knots = early + [i * DT for i in range(n_knots) if i * DT >= T_IMPACT - 1e-12]
     if t_rel - knots[-1] > 1e-6:
         knots.append(t_rel)
     out = {}
@@ -53,7 +57,7 @@ def main() -> None:
         print(f"angle = [{', '.join(f'{x:.6f}' for x in v)}]")
         print('used_in = "angle"')
         print('source = "stand-in: tools/standin_angle_histories.py (the torque-driven matched run of this '
-              'bowler, sampled every 5 ms to its release, then held)"')
+              'bowler, sampled every 0.5 ms over the impact (0-15 ms) and every 5 ms to its release, then held)"')
         print("stand_in = true")
         print(f'reasoning = "no recorded history is printed in the thesis; the torque-driven matched trial '
               f'reproduced the recorded angles to 1.8 deg RMS (Table 8.4), so its kinematics stand in for the '
