@@ -20,8 +20,8 @@ from fastbowl.errors import InputError
 from fastbowl.model import Model, build_model
 from fastbowl.model import layout as L
 from fastbowl.simulate import integrator as I
-from fastbowl.simulate.kernel import (NQ, TRUNK, assemble, cholesky_solve, kinematics, new_work,
-                                      reduce_system)
+from fastbowl.simulate.kernel import (NQ, TRUNK, assemble, cholesky_solve, free_tables, kinematics,
+                                      new_work, reduce_system)
 from fastbowl.simulate.tableaus import METHODS
 
 STATUS_TEXT = {I.RELEASED: "ok", I.NO_RELEASE: "ok", I.DIVERGED_NONFINITE: "diverged",
@@ -171,7 +171,8 @@ def make_config(model: Model, mode: str, torques: np.ndarray | None, contact: bo
     return I.SimConfig(np.array(free, np.int64), np.array(driven, np.int64), bool(contact),
                        tau_t, tau_v, float(rel["shoulder_angle"]), bool(release),
                        12 if muscles else 0, bool(muscles), gen, act, pas,
-                       _cc_activation(model.bowler) if muscles else False)
+                       _cc_activation(model.bowler) if muscles else False,
+                       free_tables(model.kd, free, driven))
 
 
 def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float = 1e-7,

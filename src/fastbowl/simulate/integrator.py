@@ -21,8 +21,8 @@ from numba import njit
 
 from fastbowl.model import layout as L
 from fastbowl.muscles.model import joint_torques, joint_torques_joint_a
-from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, assemble, cholesky_solve,
-                                      fill_driven, kinematics, reduce_system, trunk_functions)
+from fastbowl.simulate.kernel import (TRUNK, FreeTables, anatomical_angles, fill_driven,
+                                      free_dynamics, kinematics, trunk_functions)
 
 Q_BOWLING_SHOULDER = L.CI["bowling_shoulder"]
 F_ASE = L.FI["ASE"]
@@ -52,6 +52,7 @@ class SimConfig(NamedTuple):
     pas: np.ndarray        # float64[34] passive torques
     cc_activation: bool    # differential activation at the CC velocity (thesis literal) instead
                            # of at the joint velocity (default; well conditioned)
+    ft: FreeTables         # tables of the free-coordinate path (kernel.free_tables)
 
 
 class Tableau(NamedTuple):
@@ -109,7 +110,6 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt):
     """dy/dt; returns False if the mass matrix could not be factorised."""
     nf = sim.free.shape[0]
     set_state(kd, sim, w, t, y)
-    kinematics(kd, w)
     _torques(sim, t, w.tau)
     if sim.muscles_on:
         c0 = 2 * nf + N_IMPULSE
@@ -121,12 +121,11 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt):
                                   w.tau9, w.dcc)
         for j in range(9):
             w.tau[j] += w.tau9[j]
-    assemble(kd, w, x0, ball_on, sim.contact_on)
-    reduce_system(w, sim.free, nf, sim.driven, sim.driven.shape[0])
-    ok = cholesky_solve(w.Mr, w.Fr, nf, w.x)
+    ok = free_dynamics(sim.ft, w, x0, ball_on, sim.contact_on)
+    cs = sim.ft.col_of_state
     for a in range(nf):
         dydt[a] = y[nf + a]
-        dydt[nf + a] = w.x[a]
+        dydt[nf + a] = w.x[cs[a]]
     fx = 0.0
     fy = 0.0
     bx = 0.0

@@ -67,6 +67,12 @@ class Work(NamedTuple):
     angvel: np.ndarray   # [13] their rates
     tau9: np.ndarray     # [9] muscle + passive torques on q21..q29
     dcc: np.ndarray      # [12] d(theta_CC)/dt of the torque generators
+    # the free-coordinate path (free_dynamics): Jacobians over the reduced columns only, bias
+    # accelerations with the driven coordinates' known accelerations folded in
+    Jar: np.ndarray      # [NA, NQ] angle Jacobians (reduced columns)
+    Jpr: np.ndarray      # [NP, 2, NQ] point Jacobians (reduced columns)
+    thbr: np.ndarray     # [NA] bias angular accelerations incl. driven accelerations
+    biasr: np.ndarray    # [NP, 2] bias point accelerations incl. driven accelerations
 
 
 def new_work() -> Work:
@@ -78,6 +84,7 @@ def new_work() -> Work:
         np.zeros((NQ, NQ)), np.zeros(NQ), np.zeros((NQ, NQ)), np.zeros(NQ),
         np.zeros((6, 2)), np.zeros(13), np.zeros(NQ), np.zeros(NQ),
         np.zeros(13), np.zeros(13), np.zeros(9), np.zeros(12),
+        np.zeros((NA, NQ)), np.zeros((NP, 2, NQ)), np.zeros(NA), np.zeros((NP, 2)),
     )
 
 
@@ -546,3 +553,444 @@ def anatomical_angles_py(model, sim, w, t, y):
 @njit(cache=True)
 def _anat_kernel(w):
     anatomical_angles(w)
+
+
+# ---- the free-coordinate path -------------------------------------------------------------------
+#
+# The hot path of a simulation works in the free coordinates directly. With u_full = T u_free +
+# known (driven joints prescribed; a driven joint that follows a trunk function also moves with
+# q3: d q_j / d q3 = cdrv_j), every velocity is v = J T u_free + J u_known and every acceleration
+# a = (J T) udot_free + (bias + J a_known). So the Jacobians are propagated over the free
+# ("reduced") columns only -- a driven coordinate adds its cdrv to the trunk column -- the known
+# driven accelerations are folded into the bias accelerations, and M_r = sum m J_r^T J_r +
+# I j_r^T j_r, F_r = sum J_r^T (m g - m a_bias) - I j_r^T alpha_bias + sum J_r^T f + T^T tau are
+# assembled at nfree x nfree. That is (T^T M T, T^T (F - M a_known)) of reduce_system, without
+# the 33-wide intermediate. The reduced columns are ordered so that the coordinates with few
+# couplings (wobbling masses, ball) come first: M_r is then nearly "arrowhead" and its Cholesky
+# factor has no fill outside each row's envelope (first non-zero column), which the solve uses.
+#
+# The full-coordinate functions above stay: the oracle tests, dynamics.py and the observation of
+# the output (driving torques of the driven joints need full rows of M and F) use them.
+
+# column layout of FreeTables.ang_i / pt_i
+_A_PARENT, _A_COORD, _A_FUNC, _A_COL, _A_CHAIN, _A_NNZ, _A_NZ = range(7)
+_P_PARENT, _P_ANGLE, _P_PERP, _P_LKIND, _P_LIDX, _P_LCOL, _P_NNZ, _P_NZ = range(8)
+
+
+class FreeTables(NamedTuple):
+    """Static tables of the free-coordinate path for one model and one set of free coordinates.
+
+    Few, packed arrays: numba passes every field of a tuple separately at each call.
+    """
+
+    ang_i: np.ndarray       # int64[NA, 6 + MAXNZ]: parent, coord, func, reduced column of the
+                            # coord (-1: driven or none), 1 if the coord is driven and follows a
+                            # trunk function, nnz, reduced columns the angle depends on (sorted)
+    ang_f: np.ndarray       # float64[NA, 3]: coord sign, function sign, constant
+    pt_i: np.ndarray        # int64[NP, 7 + MAXNZ]: parent, angle, perp, length kind, function
+                            # or full coordinate of the length, reduced column of that
+                            # coordinate, nnz, reduced columns (sorted)
+    pt_f: np.ndarray        # float64[NP, 2]: length scale, constant length
+    body_i: np.ndarray      # int64[NB, 2]: point, angle (-1: particle)
+    body_f: np.ndarray      # float64[NB, 2]: mass, inertia
+    spring_i: np.ndarray    # int64[NS, 2]: rigid-side point, wobbling-side point
+    spring_f: np.ndarray    # float64[NS, 2]: k, c
+    contact_pt: np.ndarray  # int64[6]
+    contact_par: np.ndarray  # float64[6, 5]
+    joint_col: np.ndarray   # int64[13] reduced column of each joint coordinate (-1: driven)
+    sc_i: np.ndarray        # int64[6]: nfree, reduced column of q3, ball point, grip point,
+                            # reduced columns of q1 and q2
+    sc_f: np.ndarray        # float64[4]: gravity, ball k, ball c, ball rest position
+    col_of_state: np.ndarray  # int64[nf] reduced column of free coordinate a (state order)
+    env: np.ndarray         # int64[nf] first column of each row's envelope (lower triangle)
+
+
+def _envelope(pattern: list[set[int]], order: list[int]):
+    """Row envelopes of the lower triangle of a symmetric pattern under an ordering, and the
+    multiply-adds its envelope Cholesky needs."""
+    pos = {a: r for r, a in enumerate(order)}
+    n = len(order)
+    env = [r for r in range(n)]
+    for a in range(n):
+        for b in pattern[a]:
+            ra, rb = pos[a], pos[b]
+            if rb < ra:
+                env[ra] = min(env[ra], rb)
+    cost = 0
+    for i in range(n):
+        for j in range(env[i], i + 1):
+            cost += j - max(env[i], env[j])
+    return env, cost
+
+
+def free_tables(kd, free, driven) -> FreeTables:
+    """The free-coordinate path's tables for kernel data ``kd`` with the given free and driven
+    full-coordinate indices (SimConfig.free / .driven)."""
+    from fastbowl.model.build import MAXNZ
+
+    free = [int(c) for c in free]
+    driven = [int(c) for c in driven]
+    nf = len(free)
+    sidx = {c: a for a, c in enumerate(free)}      # full coordinate -> state index
+    if TRUNK not in sidx:
+        raise ValueError("the trunk angle q3 must be free")
+    chain = {c for c in driven if kd.drv_func[c - J0] >= 0}
+    itr_s = sidx[TRUNK]
+
+    # dependencies over the free coordinates (state indices)
+    ang_dep: list[set[int]] = []
+    for k in range(NA):
+        p = int(kd.ang_parent[k])
+        dep = set(ang_dep[p]) if p >= 0 else set()
+        c = int(kd.ang_coord[k])
+        if c >= 0:
+            if c in sidx:
+                dep.add(sidx[c])
+            elif c in chain:
+                dep.add(itr_s)
+            elif c not in driven:
+                raise ValueError(f"coordinate {c} neither free nor driven")
+        if kd.ang_func[k] >= 0:
+            dep.add(itr_s)
+        ang_dep.append(dep)
+    pt_dep: list[set[int]] = [{sidx[0], sidx[1]}]
+    for p in range(1, NP):
+        dep = set(pt_dep[kd.pt_parent[p]]) | ang_dep[kd.pt_angle[p]]
+        kind = kd.pt_lkind[p]
+        if kind == 1:
+            dep.add(itr_s)
+        elif kind == 2:
+            c = int(kd.pt_lidx[p])
+            if c not in sidx:
+                raise ValueError(f"a point's length coordinate {c} must be free")
+            dep.add(sidx[c])
+        pt_dep.append(dep)
+
+    # pattern of M_r and an ordering with a small envelope: natural, or the coordinates with the
+    # fewest couplings first (whichever needs fewer multiply-adds)
+    pattern: list[set[int]] = [set() for _ in range(nf)]
+    for b in range(NB):
+        d = pt_dep[kd.body_point[b]]
+        for a in d:
+            pattern[a] |= d
+    natural = list(range(nf))
+    sparse_first = sorted(natural, key=lambda a: (len(pattern[a]), a))
+    env_n, cost_n = _envelope(pattern, natural)
+    env_s, cost_s = _envelope(pattern, sparse_first)
+    order, env = (sparse_first, env_s) if cost_s < cost_n else (natural, env_n)
+    col = {a: r for r, a in enumerate(order)}       # state index -> reduced column
+
+    def cols(dep):
+        return sorted(col[a] for a in dep)
+
+    ang_i = np.full((NA, _A_NZ + MAXNZ), -1, np.int64)
+    ang_f = np.zeros((NA, 3))
+    for k in range(NA):
+        c = int(kd.ang_coord[k])
+        ang_i[k, _A_PARENT] = kd.ang_parent[k]
+        ang_i[k, _A_COORD] = c
+        ang_i[k, _A_FUNC] = kd.ang_func[k]
+        ang_i[k, _A_COL] = col[sidx[c]] if c in sidx else -1
+        ang_i[k, _A_CHAIN] = 1 if c in chain else 0
+        nz = cols(ang_dep[k])
+        ang_i[k, _A_NNZ] = len(nz)
+        ang_i[k, _A_NZ:_A_NZ + len(nz)] = nz
+        ang_f[k] = (kd.ang_csign[k], kd.ang_fsign[k], kd.ang_const[k])
+    pt_i = np.full((NP, _P_NZ + MAXNZ), -1, np.int64)
+    pt_f = np.zeros((NP, 2))
+    for p in range(NP):
+        pt_i[p, _P_PARENT] = kd.pt_parent[p]
+        pt_i[p, _P_ANGLE] = kd.pt_angle[p]
+        pt_i[p, _P_PERP] = kd.pt_perp[p]
+        pt_i[p, _P_LKIND] = kd.pt_lkind[p]
+        pt_i[p, _P_LIDX] = kd.pt_lidx[p]
+        if kd.pt_lkind[p] == 2:
+            pt_i[p, _P_LCOL] = col[sidx[int(kd.pt_lidx[p])]]
+        nz = cols(pt_dep[p])
+        pt_i[p, _P_NNZ] = len(nz)
+        pt_i[p, _P_NZ:_P_NZ + len(nz)] = nz
+        pt_f[p] = (kd.pt_lscale[p], kd.pt_lconst[p])
+    joint_col = np.array([col[sidx[J0 + j]] if J0 + j in sidx else -1 for j in range(13)], np.int64)
+    return FreeTables(
+        ang_i, ang_f, pt_i, pt_f,
+        np.stack([kd.body_point, kd.body_angle], axis=1).astype(np.int64),
+        np.stack([kd.body_mass, kd.body_inertia], axis=1).astype(float),
+        np.stack([kd.spring_p, kd.spring_w], axis=1).astype(np.int64),
+        np.stack([kd.spring_k, kd.spring_c], axis=1).astype(float),
+        np.ascontiguousarray(kd.contact_pt, dtype=np.int64),
+        np.ascontiguousarray(kd.contact_par, dtype=float),
+        joint_col,
+        np.array([nf, col[itr_s], kd.ball_pt, kd.hand_pt, col[sidx[0]], col[sidx[1]]], np.int64),
+        np.array([kd.gravity, kd.ball_k, kd.ball_c, kd.ball_q0], float),
+        np.array([col[a] for a in range(nf)], np.int64),
+        np.array(env, np.int64),
+    )
+
+
+@njit(cache=True, inline="always")
+def _free_point_force(F, Jp, pt_i, p, fx, fy):
+    for a in range(pt_i[p, _P_NNZ]):
+        c = pt_i[p, _P_NZ + a]
+        F[c] += Jp[p, 0, c] * fx + Jp[p, 1, c] * fy
+
+
+@njit(cache=True)
+def free_dynamics(ft, w, x0, ball_on, contact_on):
+    """Kinematics, M_r, F_r and the solve in the free coordinates (after set_state and the joint
+    torques in w.tau). Leaves pos, vel, th, thd, grf in w and the free accelerations, in reduced
+    column order, in w.x (w.x[ft.col_of_state[a]] is that of free coordinate a). Returns False if
+    M_r is not positive definite."""
+    q = w.q
+    u = w.u
+    u3 = u[TRUNK]
+    fv = w.fv
+    fd = w.fd
+    fdd = w.fdd
+    Ja = w.Jar
+    thb_ = w.thbr
+    ai = ft.ang_i
+    af = ft.ang_f
+    nf = ft.sc_i[0]
+    itr = ft.sc_i[1]
+    for k in range(NA):
+        nnz = ai[k, _A_NNZ]
+        for a in range(nnz):
+            Ja[k, ai[k, _A_NZ + a]] = 0.0
+        p = ai[k, _A_PARENT]
+        if p >= 0:
+            th = w.th[p]
+            thd = w.thd[p]
+            thb = thb_[p]
+            for a in range(ai[p, _A_NNZ]):
+                c = ai[p, _A_NZ + a]
+                Ja[k, c] = Ja[p, c]
+        else:
+            th = 0.0
+            thd = 0.0
+            thb = 0.0
+        th += af[k, 2]
+        c = ai[k, _A_COORD]
+        if c >= 0:
+            s = af[k, 0]
+            th += s * q[c]
+            thd += s * u[c]
+            col = ai[k, _A_COL]
+            if col >= 0:
+                Ja[k, col] += s
+            else:  # driven: known acceleration (and the trunk chain if it follows a function)
+                thb += s * w.adrv[c]
+                if ai[k, _A_CHAIN] == 1:
+                    Ja[k, itr] += s * w.cdrv[c]
+        f = ai[k, _A_FUNC]
+        if f >= 0:
+            s = af[k, 1]
+            th += s * fv[f]
+            thd += s * fd[f] * u3
+            Ja[k, itr] += s * fd[f]
+            thb += s * fdd[f] * u3 * u3
+        w.th[k] = th
+        w.cth[k] = math.cos(th)
+        w.sth[k] = math.sin(th)
+        w.thd[k] = thd
+        thb_[k] = thb
+
+    pi_ = ft.pt_i
+    pf = ft.pt_f
+    Jp = w.Jpr
+    pos = w.pos
+    vel = w.vel
+    bias = w.biasr
+    pos[0, 0] = q[0]
+    pos[0, 1] = q[1]
+    vel[0, 0] = u[0]
+    vel[0, 1] = u[1]
+    bias[0, 0] = 0.0
+    bias[0, 1] = 0.0
+    cx = ft.sc_i[4]  # P1 = (q1, q2)
+    cy = ft.sc_i[5]
+    Jp[0, 0, cx] = 1.0
+    Jp[0, 1, cx] = 0.0
+    Jp[0, 0, cy] = 0.0
+    Jp[0, 1, cy] = 1.0
+    for p in range(1, NP):
+        par = pi_[p, _P_PARENT]
+        k = pi_[p, _P_ANGLE]
+        ex = w.cth[k]
+        ey = w.sth[k]
+        if pi_[p, _P_PERP] == 1:
+            ex, ey = -ey, ex
+        nx = -ey
+        ny = ex
+        kind = pi_[p, _P_LKIND]
+        lc = -1
+        dl = 0.0
+        ldd = 0.0
+        if kind == 0:
+            ln = pf[p, 1]
+            ld = 0.0
+        elif kind == 1:
+            f = pi_[p, _P_LIDX]
+            ln = pf[p, 0] * fv[f]
+            dl = pf[p, 0] * fd[f]
+            lc = itr
+            ld = dl * u3
+            ldd = pf[p, 0] * fdd[f] * u3 * u3
+        else:
+            cq = pi_[p, _P_LIDX]
+            lc = pi_[p, _P_LCOL]
+            ln = pf[p, 0] * q[cq]
+            dl = pf[p, 0]
+            ld = dl * u[cq]
+        for a in range(pi_[p, _P_NNZ]):
+            c = pi_[p, _P_NZ + a]
+            Jp[p, 0, c] = 0.0
+            Jp[p, 1, c] = 0.0
+        for a in range(pi_[par, _P_NNZ]):
+            c = pi_[par, _P_NZ + a]
+            Jp[p, 0, c] = Jp[par, 0, c]
+            Jp[p, 1, c] = Jp[par, 1, c]
+        for a in range(ai[k, _A_NNZ]):
+            c = ai[k, _A_NZ + a]
+            g = ln * Ja[k, c]
+            Jp[p, 0, c] += g * nx
+            Jp[p, 1, c] += g * ny
+        if lc >= 0:
+            Jp[p, 0, lc] += dl * ex
+            Jp[p, 1, lc] += dl * ey
+        thd = w.thd[k]
+        pos[p, 0] = pos[par, 0] + ln * ex
+        pos[p, 1] = pos[par, 1] + ln * ey
+        vel[p, 0] = vel[par, 0] + ln * thd * nx + ld * ex
+        vel[p, 1] = vel[par, 1] + ln * thd * ny + ld * ey
+        tang = ln * thb_[k] + 2.0 * ld * thd
+        radl = ldd - ln * thd * thd
+        bias[p, 0] = bias[par, 0] + tang * nx + radl * ex
+        bias[p, 1] = bias[par, 1] + tang * ny + radl * ey
+
+    # M_r (lower triangle, inside the envelope) and F_r
+    M = w.Mr
+    F = w.Fr
+    env = ft.env
+    for i in range(nf):
+        F[i] = 0.0
+        for j in range(env[i], i + 1):
+            M[i, j] = 0.0
+    g = ft.sc_f[0]
+    for b in range(NB):
+        p = ft.body_i[b, 0]
+        k = ft.body_i[b, 1]
+        m = ft.body_f[b, 0]
+        inertia = ft.body_f[b, 1]
+        npn = pi_[p, _P_NNZ]
+        fx = -m * bias[p, 0]
+        fy = m * g - m * bias[p, 1]
+        if k >= 0:
+            fth = inertia * thb_[k]
+            for a in range(npn):
+                ca = pi_[p, _P_NZ + a]
+                jxa = m * Jp[p, 0, ca]
+                jya = m * Jp[p, 1, ca]
+                jta = inertia * Ja[k, ca]
+                F[ca] += Jp[p, 0, ca] * fx + Jp[p, 1, ca] * fy - Ja[k, ca] * fth
+                for bb in range(a, npn):
+                    cb = pi_[p, _P_NZ + bb]
+                    M[cb, ca] += jxa * Jp[p, 0, cb] + jya * Jp[p, 1, cb] + jta * Ja[k, cb]
+        else:
+            for a in range(npn):
+                ca = pi_[p, _P_NZ + a]
+                jxa = m * Jp[p, 0, ca]
+                jya = m * Jp[p, 1, ca]
+                F[ca] += Jp[p, 0, ca] * fx + Jp[p, 1, ca] * fy
+                for bb in range(a, npn):
+                    cb = pi_[p, _P_NZ + bb]
+                    M[cb, ca] += jxa * Jp[p, 0, cb] + jya * Jp[p, 1, cb]
+
+    # wobbling masses (as in assemble)
+    for s_ in range(ft.spring_i.shape[0]):
+        pp = ft.spring_i[s_, 0]
+        pw = ft.spring_i[s_, 1]
+        rx = pos[pw, 0] - pos[pp, 0]
+        ry = pos[pw, 1] - pos[pp, 1]
+        dist = math.sqrt(rx * rx + ry * ry)
+        if dist > 1e-15:
+            ex = rx / dist
+            ey = ry / dist
+            sd = ex * (vel[pw, 0] - vel[pp, 0]) + ey * (vel[pw, 1] - vel[pp, 1])
+            mag = -(ft.spring_f[s_, 0] * dist * dist * dist + ft.spring_f[s_, 1] * sd)
+            _free_point_force(F, Jp, pi_, pw, mag * ex, mag * ey)
+            _free_point_force(F, Jp, pi_, pp, -mag * ex, -mag * ey)
+
+    # hand-ball springs
+    if ball_on:
+        j1x = w.cth[ANGLE_J]
+        j1y = w.sth[ANGLE_J]
+        bk = ft.sc_f[1]
+        bc = ft.sc_f[2]
+        fa = -bk * (q[BALL_ALONG] - ft.sc_f[3]) - bc * u[BALL_ALONG]
+        fp = -bk * q[BALL_PERP] - bc * u[BALL_PERP]
+        fx = fa * j1x - fp * j1y
+        fy = fa * j1y + fp * j1x
+        _free_point_force(F, Jp, pi_, ft.sc_i[2], fx, fy)
+        _free_point_force(F, Jp, pi_, ft.sc_i[3], -fx, -fy)
+
+    # foot-ground contact (as in assemble)
+    cpar = ft.contact_par
+    for i in range(6):
+        w.grf[i, 0] = 0.0
+        w.grf[i, 1] = 0.0
+        if not contact_on:
+            continue
+        p = ft.contact_pt[i]
+        pen = cpar[i, 0] - pos[p, 1]
+        if pen > 0.0 and cpar[i, 1] > 0.0:
+            ry = cpar[i, 1] * pen - cpar[i, 2] * pen * vel[p, 1]
+            if ry < 0.0:
+                ry = 0.0
+            xr = x0[i]
+            if xr != xr:
+                xr = pos[p, 0]
+            rx = (-cpar[i, 3] * (pos[p, 0] - xr) - cpar[i, 4] * vel[p, 0]) * ry
+            w.grf[i, 0] = rx
+            w.grf[i, 1] = ry
+            _free_point_force(F, Jp, pi_, p, rx, ry)
+
+    # joint torques: T^T tau (a driven joint's torque acts on q3 through its trunk function)
+    for j in range(13):
+        col = ft.joint_col[j]
+        if col >= 0:
+            F[col] += w.tau[j]
+        else:
+            F[itr] += w.cdrv[J0 + j] * w.tau[j]
+
+    return envelope_cholesky_solve(M, F, env, nf, w.x)
+
+
+@njit(cache=True)
+def envelope_cholesky_solve(A, b, env, n, x):
+    """Solve A x = b, A SPD given by its lower triangle inside the row envelopes env (A[i, j] = 0
+    for j < env[i]); the factor overwrites that part of A (a Cholesky factor has no fill outside
+    the envelope). Returns False if A is not positive definite."""
+    for i in range(n):
+        ei = env[i]
+        for j in range(ei, i + 1):
+            s = A[i, j]
+            k0 = ei if ei > env[j] else env[j]
+            for k in range(k0, j):
+                s -= A[i, k] * A[j, k]
+            if j < i:
+                A[i, j] = s / A[j, j]
+            else:
+                if not s > 0.0:
+                    return False
+                A[i, i] = math.sqrt(s)
+    for i in range(n):
+        s = b[i]
+        for k in range(env[i], i):
+            s -= A[i, k] * x[k]
+        x[i] = s / A[i, i]
+    for i in range(n - 1, -1, -1):
+        x[i] = x[i] / A[i, i]
+        xi = x[i]
+        for k in range(env[i], i):
+            x[k] -= A[i, k] * xi
+    return True
