@@ -31,7 +31,7 @@ def _rhs_us(n_calls: int, repeats: int):
     from fastbowl.model import build_model
     from fastbowl.simulate import api
     from fastbowl.simulate import integrator as I
-    from fastbowl.simulate.kernel import new_work
+    from fastbowl.simulate.kernel import free_tables, new_work
 
     b = load_bowler("felton2014")
     out = {}
@@ -40,6 +40,7 @@ def _rhs_us(n_calls: int, repeats: int):
         sim = api.make_config(m, mode, None, True)
         w = new_work()
         y = api.initial_state(m, sim, w)
+        ft = free_tables(m.kd, sim.free, sim.driven)
         dy = np.zeros_like(y)
         x0 = np.full(6, np.nan)
 
@@ -48,11 +49,11 @@ def _rhs_us(n_calls: int, repeats: int):
             for _ in range(n):
                 I.rhs(kd, sim, w, 0.01, y, x0, True, dy)
 
-        loop(m.kd, sim, w, y, x0, dy, 10)
+        loop(ft, sim, w, y, x0, dy, 10)
         wall, cpu = [], []
         for _ in range(repeats):
             t0, c0 = time.perf_counter(), time.process_time()
-            loop(m.kd, sim, w, y, x0, dy, n_calls)
+            loop(ft, sim, w, y, x0, dy, n_calls)
             wall.append((time.perf_counter() - t0) / n_calls * 1e6)
             cpu.append((time.process_time() - c0) / n_calls * 1e6)
         out[mode] = (statistics.median(wall), statistics.median(cpu))

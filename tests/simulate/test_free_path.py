@@ -20,7 +20,8 @@ from fastbowl.bowler import load_bowler
 from fastbowl.model import build_model
 from fastbowl.simulate import api
 from fastbowl.simulate import integrator as I
-from fastbowl.simulate.kernel import assemble, cholesky_solve, kinematics, new_work, reduce_system
+from fastbowl.simulate.kernel import (assemble, cholesky_solve, free_tables, kinematics, new_work,
+                                      reduce_system)
 
 TOLERANCE = 1e-10
 N_STATES = 24
@@ -117,11 +118,12 @@ def _compare(bowler, mode, seed, back_foot=False):
     w = new_work()
     y0 = api.initial_state(model, sim, w)
     nf = sim.free.shape[0]
+    ft = free_tables(model.kd, sim.free, sim.driven)
     worst_acc, worst_dydt = 0.0, 0.0
     contact_loaded = np.zeros(6, bool)
     for t, y, x0, ball_on in _random_states(model, sim, y0, N_STATES, seed, back_foot):
         fast = np.zeros_like(y)
-        assert I.rhs(model.kd, sim, w, t, y, x0, ball_on, fast)
+        assert I.rhs(ft, sim, w, t, y, x0, ball_on, fast)
         contact_loaded |= np.abs(w.grf[:, 1]) > 0
         full = _full_path_dydt(model, sim, w, t, y, x0, ball_on, fast)
         acc_f, acc = fast[nf:2 * nf], full[nf:2 * nf]
@@ -149,11 +151,9 @@ def test_free_path_matches_full_path_scrambled_back_contact(tmp_path, mode):
 def test_free_tables_envelope_is_small():
     """The reduced columns are ordered so that the Cholesky factor stays sparse: in angle mode
     (20 free coordinates, the rigid bodies moving with q1..q3 only) far below a dense factor."""
-    from fastbowl.simulate.kernel import _envelope  # noqa: F401
-
     model = build_model(load_bowler("felton2014"), "angle")
     sim = api.make_config(model, "angle", None, True)
-    env = sim.ft.env
+    env = free_tables(model.kd, sim.free, sim.driven).env
     n = env.shape[0]
     assert n == 20
     assert (n * (n + 1) // 2) > 2 * sum(i - env[i] + 1 for i in range(n))

@@ -171,8 +171,7 @@ def make_config(model: Model, mode: str, torques: np.ndarray | None, contact: bo
     return I.SimConfig(np.array(free, np.int64), np.array(driven, np.int64), bool(contact),
                        tau_t, tau_v, float(rel["shoulder_angle"]), bool(release),
                        12 if muscles else 0, bool(muscles), gen, act, pas,
-                       _cc_activation(model.bowler) if muscles else False,
-                       free_tables(model.kd, free, driven))
+                       _cc_activation(model.bowler) if muscles else False)
 
 
 def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float = 1e-7,
@@ -214,8 +213,9 @@ def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float 
     out_ball = np.zeros(out_t.size, np.bool_)
     h0 = 1e-5 if tab.adaptive else hmax
     t0 = time.perf_counter()
+    ft = free_tables(model.kd, sim.free, sim.driven)
     status, t_end, n_out, n_rhs, n_steps, n_rej, t_rel, y_rel, bounces = I.integrate(
-        model.kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
+        ft, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
         max_steps, after_release_s)
     wall = time.perf_counter() - t0
     info = dict(status=int(status), t_end=float(t_end), n_rhs=int(n_rhs), n_steps=int(n_steps),

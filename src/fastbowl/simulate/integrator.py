@@ -9,6 +9,9 @@ Discrete state carried between steps (never inside a step): each contact point's
 (NaN until it touches down; reset at take-off) and whether the hand-ball springs are on. Ball
 release is an event: the anatomical bowling-shoulder angle reaching the release angle, located by
 bisection on a cubic Hermite interpolant and then stepped to exactly.
+
+``kd`` here is the free-coordinate path's tables (kernel.FreeTables, from kernel.free_tables):
+the right-hand side works in the free coordinates directly (kernel.free_dynamics).
 """
 
 from __future__ import annotations
@@ -21,8 +24,8 @@ from numba import njit
 
 from fastbowl.model import layout as L
 from fastbowl.muscles.model import joint_torques, joint_torques_joint_a
-from fastbowl.simulate.kernel import (TRUNK, FreeTables, anatomical_angles, fill_driven,
-                                      free_dynamics, kinematics, trunk_functions)
+from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, fill_driven, free_dynamics,
+                                      trunk_functions)
 
 Q_BOWLING_SHOULDER = L.CI["bowling_shoulder"]
 F_ASE = L.FI["ASE"]
@@ -52,7 +55,6 @@ class SimConfig(NamedTuple):
     pas: np.ndarray        # float64[34] passive torques
     cc_activation: bool    # differential activation at the CC velocity (thesis literal) instead
                            # of at the joint velocity (default; well conditioned)
-    ft: FreeTables         # tables of the free-coordinate path (kernel.free_tables)
 
 
 class Tableau(NamedTuple):
@@ -121,8 +123,8 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt):
                                   w.tau9, w.dcc)
         for j in range(9):
             w.tau[j] += w.tau9[j]
-    ok = free_dynamics(sim.ft, w, x0, ball_on, sim.contact_on)
-    cs = sim.ft.col_of_state
+    ok = free_dynamics(kd, w, x0, ball_on, sim.contact_on)
+    cs = kd.col_of_state
     for a in range(nf):
         dydt[a] = y[nf + a]
         dydt[nf + a] = w.x[cs[a]]
@@ -375,10 +377,10 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
                 n_out += 1
         # the discrete state changes only between steps. w already holds the kinematics at (t, y):
         # from the FSAL last stage or the new first stage (release_g re-sets the same state);
-        # only a located release moved the state since
+        # only a located release moved the state since (k[0] is re-evaluated below then)
         if released_now:
-            set_state(kd, sim, w, t, y)
-            kinematics(kd, w)
+            rhs(kd, sim, w, t, y, x0, ball_on, k[0])
+            n_rhs += 1
         changed = _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces)
         if released_now:
             # outputs before the release instant use the pre-release interval: linear is enough

@@ -49,30 +49,27 @@ class Work(NamedTuple):
     cth: np.ndarray      # [NA] their cosines (computed once per evaluation, used by every point)
     sth: np.ndarray      # [NA] their sines
     thd: np.ndarray      # [NA] angular velocities
-    thb: np.ndarray      # [NA] bias angular accelerations
+    thb: np.ndarray      # [NA] bias angular accelerations (free path: driven accelerations in)
     Ja: np.ndarray       # [NA, NQ] angle Jacobians
     pos: np.ndarray      # [NP, 2]
     vel: np.ndarray      # [NP, 2]
-    bias: np.ndarray     # [NP, 2]
-    Jp: np.ndarray       # [NP, 2, NQ]
+    bias: np.ndarray     # [NP, 2] bias accelerations (free path: driven accelerations in)
+    Jp: np.ndarray       # [NP, 2, NQ] (free path: reduced columns)
     M: np.ndarray        # [NQ, NQ]
     F: np.ndarray        # [NQ]
     Mr: np.ndarray       # [NQ, NQ] reduced system (top-left nf x nf used)
     Fr: np.ndarray       # [NQ]
     grf: np.ndarray      # [6, 2] contact forces
     tau: np.ndarray      # [13] joint torques (q-positive sense)
-    G: np.ndarray        # [NQ] scratch: F - M a_known
+    G: np.ndarray        # [NQ] scratch: F - M a_known (reduce_system), 1 / L_ii (free path)
     x: np.ndarray        # [NQ] scratch: reduced accelerations
     ang: np.ndarray      # [13] anatomical angles, muscles order (fastbowl.muscles.layout.ANGLES)
     angvel: np.ndarray   # [13] their rates
     tau9: np.ndarray     # [9] muscle + passive torques on q21..q29
     dcc: np.ndarray      # [12] d(theta_CC)/dt of the torque generators
-    # the free-coordinate path (free_dynamics): Jacobians over the reduced columns only, bias
-    # accelerations with the driven coordinates' known accelerations folded in
-    Jar: np.ndarray      # [NA, NQ] angle Jacobians (reduced columns)
-    Jpr: np.ndarray      # [NP, 2, NQ] point Jacobians (reduced columns)
-    thbr: np.ndarray     # [NA] bias angular accelerations incl. driven accelerations
-    biasr: np.ndarray    # [NP, 2] bias point accelerations incl. driven accelerations
+    Jar: np.ndarray      # [NA, NQ] angle Jacobians over the reduced columns (free_dynamics; its
+                         # entries outside each angle's list stay zero). free_dynamics also
+                         # uses Jp, thb, bias, Mr, Fr, G and x, with reduced columns
 
 
 def new_work() -> Work:
@@ -84,7 +81,7 @@ def new_work() -> Work:
         np.zeros((NQ, NQ)), np.zeros(NQ), np.zeros((NQ, NQ)), np.zeros(NQ),
         np.zeros((6, 2)), np.zeros(13), np.zeros(NQ), np.zeros(NQ),
         np.zeros(13), np.zeros(13), np.zeros(9), np.zeros(12),
-        np.zeros((NA, NQ)), np.zeros((NP, 2, NQ)), np.zeros(NA), np.zeros((NP, 2)),
+        np.zeros((NA, NQ)),
     )
 
 
@@ -564,32 +561,41 @@ def _anat_kernel(w):
 # ("reduced") columns only -- a driven coordinate adds its cdrv to the trunk column -- the known
 # driven accelerations are folded into the bias accelerations, and M_r = sum m J_r^T J_r +
 # I j_r^T j_r, F_r = sum J_r^T (m g - m a_bias) - I j_r^T alpha_bias + sum J_r^T f + T^T tau are
-# assembled at nfree x nfree. That is (T^T M T, T^T (F - M a_known)) of reduce_system, without
-# the 33-wide intermediate. The reduced columns are ordered so that the coordinates with few
-# couplings (wobbling masses, ball) come first: M_r is then nearly "arrowhead" and its Cholesky
-# factor has no fill outside each row's envelope (first non-zero column), which the solve uses.
+# assembled at nfree x nfree: (T^T M T, T^T (F - M a_known)) of reduce_system, without the
+# 33-wide intermediate.
+#
+# Two more savings. The root coordinates q1, q2 (the front toe P1) move every point by the same
+# amount: their Jacobian columns are (1, 0) and (0, 1) everywhere, so they are not stored; their
+# rows of M_r are sum m J_r and their forcing the sum of the forces ("floating base"). And the
+# reduced columns are ordered so that the coordinates with few couplings (wobbling masses, ball)
+# come first and q1, q2 last: M_r is then nearly "arrowhead" and its Cholesky factor has no fill
+# outside each row's envelope (first non-zero column), which the solve uses.
 #
 # The full-coordinate functions above stay: the oracle tests, dynamics.py and the observation of
 # the output (driving torques of the driven joints need full rows of M and F) use them.
 
-# column layout of FreeTables.ang_i / pt_i
-_A_PARENT, _A_COORD, _A_FUNC, _A_COL, _A_CHAIN, _A_NNZ, _A_NZ = range(7)
-_P_PARENT, _P_ANGLE, _P_PERP, _P_LKIND, _P_LIDX, _P_LCOL, _P_NNZ, _P_NZ = range(8)
+# column layout of FreeTables.ang_i / pt_i (then MAXNZ columns "nz", then MAXNZ columns "new":
+# the columns not already in the parent's list, zeroed before the parent's are copied in)
+_A_PARENT, _A_COORD, _A_FUNC, _A_COL, _A_CHAIN, _A_NNZ, _A_NNEW, _A_NZ = range(8)
+_P_PARENT, _P_ANGLE, _P_PERP, _P_LKIND, _P_LIDX, _P_LCOL, _P_NNZ, _P_NNEW, _P_NZ = range(9)
+MAXNZ = 16
 
 
 class FreeTables(NamedTuple):
     """Static tables of the free-coordinate path for one model and one set of free coordinates.
 
-    Few, packed arrays: numba passes every field of a tuple separately at each call.
+    This is the ``kd`` the integrator runs on (integrator.rhs / integrate): only what the hot
+    path reads, in few packed arrays -- numba passes every field of a tuple separately at each
+    call (and compiles code for each), so KernelData's 45 fields cost at every call.
     """
 
-    ang_i: np.ndarray       # int64[NA, 6 + MAXNZ]: parent, coord, func, reduced column of the
+    ang_i: np.ndarray       # int64[NA, 7 + 2 MAXNZ]: parent, coord, func, reduced column of the
                             # coord (-1: driven or none), 1 if the coord is driven and follows a
-                            # trunk function, nnz, reduced columns the angle depends on (sorted)
+                            # trunk function, nnz, nnew, columns it depends on (sorted), new ones
     ang_f: np.ndarray       # float64[NA, 3]: coord sign, function sign, constant
-    pt_i: np.ndarray        # int64[NP, 7 + MAXNZ]: parent, angle, perp, length kind, function
-                            # or full coordinate of the length, reduced column of that
-                            # coordinate, nnz, reduced columns (sorted)
+    pt_i: np.ndarray        # int64[NP, 8 + 2 MAXNZ]: parent, angle, perp, length kind, function
+                            # or full coordinate of the length, reduced column of that coordinate,
+                            # nnz, nnew, columns (sorted; q1, q2 implicit), new ones
     pt_f: np.ndarray        # float64[NP, 2]: length scale, constant length
     body_i: np.ndarray      # int64[NB, 2]: point, angle (-1: particle)
     body_f: np.ndarray      # float64[NB, 2]: mass, inertia
@@ -599,10 +605,21 @@ class FreeTables(NamedTuple):
     contact_par: np.ndarray  # float64[6, 5]
     joint_col: np.ndarray   # int64[13] reduced column of each joint coordinate (-1: driven)
     sc_i: np.ndarray        # int64[6]: nfree, reduced column of q3, ball point, grip point,
-                            # reduced columns of q1 and q2
-    sc_f: np.ndarray        # float64[4]: gravity, ball k, ball c, ball rest position
+                            # reduced columns of q1 and q2 (the last two)
+    sc_f: np.ndarray        # float64[5]: gravity, ball k, ball c, ball rest position, total mass
     col_of_state: np.ndarray  # int64[nf] reduced column of free coordinate a (state order)
     env: np.ndarray         # int64[nf] first column of each row's envelope (lower triangle)
+    # as in KernelData (set_state reads them by these names)
+    f_a0: np.ndarray
+    f_a: np.ndarray
+    f_b: np.ndarray
+    f_omega: np.ndarray
+    f_offset: np.ndarray
+    drv_x: np.ndarray
+    drv_c: np.ndarray
+    drv_n: np.ndarray
+    drv_func: np.ndarray
+    drv_fsign: np.ndarray
 
 
 def _envelope(pattern: list[set[int]], order: list[int]):
@@ -610,7 +627,7 @@ def _envelope(pattern: list[set[int]], order: list[int]):
     multiply-adds its envelope Cholesky needs."""
     pos = {a: r for r, a in enumerate(order)}
     n = len(order)
-    env = [r for r in range(n)]
+    env = list(range(n))
     for a in range(n):
         for b in pattern[a]:
             ra, rb = pos[a], pos[b]
@@ -626,18 +643,19 @@ def _envelope(pattern: list[set[int]], order: list[int]):
 def free_tables(kd, free, driven) -> FreeTables:
     """The free-coordinate path's tables for kernel data ``kd`` with the given free and driven
     full-coordinate indices (SimConfig.free / .driven)."""
-    from fastbowl.model.build import MAXNZ
-
     free = [int(c) for c in free]
     driven = [int(c) for c in driven]
     nf = len(free)
     sidx = {c: a for a, c in enumerate(free)}      # full coordinate -> state index
-    if TRUNK not in sidx:
-        raise ValueError("the trunk angle q3 must be free")
+    for c in (0, 1, TRUNK):
+        if c not in sidx:
+            raise ValueError("q1, q2 and the trunk angle q3 must be free")
+    if sorted(free + driven) != list(range(NQ)):
+        raise ValueError("free and driven must partition the coordinates")
     chain = {c for c in driven if kd.drv_func[c - J0] >= 0}
     itr_s = sidx[TRUNK]
 
-    # dependencies over the free coordinates (state indices)
+    # dependencies over the free coordinates (state indices), q1 and q2 left out
     ang_dep: list[set[int]] = []
     for k in range(NA):
         p = int(kd.ang_parent[k])
@@ -648,12 +666,10 @@ def free_tables(kd, free, driven) -> FreeTables:
                 dep.add(sidx[c])
             elif c in chain:
                 dep.add(itr_s)
-            elif c not in driven:
-                raise ValueError(f"coordinate {c} neither free nor driven")
         if kd.ang_func[k] >= 0:
             dep.add(itr_s)
         ang_dep.append(dep)
-    pt_dep: list[set[int]] = [{sidx[0], sidx[1]}]
+    pt_dep: list[set[int]] = [set()]
     for p in range(1, NP):
         dep = set(pt_dep[kd.pt_parent[p]]) | ang_dep[kd.pt_angle[p]]
         kind = kd.pt_lkind[p]
@@ -666,49 +682,56 @@ def free_tables(kd, free, driven) -> FreeTables:
             dep.add(sidx[c])
         pt_dep.append(dep)
 
-    # pattern of M_r and an ordering with a small envelope: natural, or the coordinates with the
-    # fewest couplings first (whichever needs fewer multiply-adds)
+    # pattern of M_r and an ordering with a small envelope: q1, q2 last, the others either in
+    # their natural order or with the fewest couplings first (whichever needs fewer multiply-adds)
+    root = {sidx[0], sidx[1]}
     pattern: list[set[int]] = [set() for _ in range(nf)]
     for b in range(NB):
-        d = pt_dep[kd.body_point[b]]
+        d = pt_dep[kd.body_point[b]] | root
         for a in d:
             pattern[a] |= d
-    natural = list(range(nf))
-    sparse_first = sorted(natural, key=lambda a: (len(pattern[a]), a))
+    others = [a for a in range(nf) if a not in root]
+    natural = others + [sidx[0], sidx[1]]
+    sparse_first = sorted(others, key=lambda a: (len(pattern[a]), a)) + [sidx[0], sidx[1]]
     env_n, cost_n = _envelope(pattern, natural)
     env_s, cost_s = _envelope(pattern, sparse_first)
     order, env = (sparse_first, env_s) if cost_s < cost_n else (natural, env_n)
     col = {a: r for r, a in enumerate(order)}       # state index -> reduced column
 
-    def cols(dep):
-        return sorted(col[a] for a in dep)
+    def put(row, start, dep, parent_dep):
+        nz = sorted(col[a] for a in dep)
+        new = sorted(col[a] for a in dep - parent_dep)
+        row[start - 2] = len(nz)
+        row[start - 1] = len(new)
+        row[start:start + len(nz)] = nz
+        row[start + MAXNZ:start + MAXNZ + len(new)] = new
+        if len(nz) > MAXNZ:
+            raise RuntimeError("MAXNZ too small")
 
-    ang_i = np.full((NA, _A_NZ + MAXNZ), -1, np.int64)
+    ang_i = np.full((NA, _A_NZ + 2 * MAXNZ), -1, np.int64)
     ang_f = np.zeros((NA, 3))
     for k in range(NA):
         c = int(kd.ang_coord[k])
-        ang_i[k, _A_PARENT] = kd.ang_parent[k]
+        p = int(kd.ang_parent[k])
+        ang_i[k, _A_PARENT] = p
         ang_i[k, _A_COORD] = c
         ang_i[k, _A_FUNC] = kd.ang_func[k]
         ang_i[k, _A_COL] = col[sidx[c]] if c in sidx else -1
         ang_i[k, _A_CHAIN] = 1 if c in chain else 0
-        nz = cols(ang_dep[k])
-        ang_i[k, _A_NNZ] = len(nz)
-        ang_i[k, _A_NZ:_A_NZ + len(nz)] = nz
+        put(ang_i[k], _A_NZ, ang_dep[k], ang_dep[p] if p >= 0 else set())
         ang_f[k] = (kd.ang_csign[k], kd.ang_fsign[k], kd.ang_const[k])
-    pt_i = np.full((NP, _P_NZ + MAXNZ), -1, np.int64)
+    pt_i = np.full((NP, _P_NZ + 2 * MAXNZ), -1, np.int64)
     pt_f = np.zeros((NP, 2))
     for p in range(NP):
-        pt_i[p, _P_PARENT] = kd.pt_parent[p]
+        par = int(kd.pt_parent[p])
+        pt_i[p, _P_PARENT] = par
         pt_i[p, _P_ANGLE] = kd.pt_angle[p]
         pt_i[p, _P_PERP] = kd.pt_perp[p]
         pt_i[p, _P_LKIND] = kd.pt_lkind[p]
         pt_i[p, _P_LIDX] = kd.pt_lidx[p]
         if kd.pt_lkind[p] == 2:
             pt_i[p, _P_LCOL] = col[sidx[int(kd.pt_lidx[p])]]
-        nz = cols(pt_dep[p])
-        pt_i[p, _P_NNZ] = len(nz)
-        pt_i[p, _P_NZ:_P_NZ + len(nz)] = nz
+        put(pt_i[p], _P_NZ, pt_dep[p], pt_dep[par] if par >= 0 else set())
         pt_f[p] = (kd.pt_lscale[p], kd.pt_lconst[p])
     joint_col = np.array([col[sidx[J0 + j]] if J0 + j in sidx else -1 for j in range(13)], np.int64)
     return FreeTables(
@@ -721,25 +744,30 @@ def free_tables(kd, free, driven) -> FreeTables:
         np.ascontiguousarray(kd.contact_par, dtype=float),
         joint_col,
         np.array([nf, col[itr_s], kd.ball_pt, kd.hand_pt, col[sidx[0]], col[sidx[1]]], np.int64),
-        np.array([kd.gravity, kd.ball_k, kd.ball_c, kd.ball_q0], float),
+        np.array([kd.gravity, kd.ball_k, kd.ball_c, kd.ball_q0, float(kd.body_mass.sum())]),
         np.array([col[a] for a in range(nf)], np.int64),
         np.array(env, np.int64),
+        kd.f_a0, kd.f_a, kd.f_b, kd.f_omega, kd.f_offset,
+        kd.drv_x, kd.drv_c, kd.drv_n, kd.drv_func, kd.drv_fsign,
     )
 
 
 @njit(cache=True, inline="always")
-def _free_point_force(F, Jp, pt_i, p, fx, fy):
+def _free_point_force(F, Jp, pt_i, r1, r2, p, fx, fy):
+    """Add J_r^T f of a force at point p (the q1, q2 rows r1, r2 take the force itself)."""
     for a in range(pt_i[p, _P_NNZ]):
         c = pt_i[p, _P_NZ + a]
         F[c] += Jp[p, 0, c] * fx + Jp[p, 1, c] * fy
+    F[r1] += fx
+    F[r2] += fy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def free_dynamics(ft, w, x0, ball_on, contact_on):
     """Kinematics, M_r, F_r and the solve in the free coordinates (after set_state and the joint
-    torques in w.tau). Leaves pos, vel, th, thd, grf in w and the free accelerations, in reduced
-    column order, in w.x (w.x[ft.col_of_state[a]] is that of free coordinate a). Returns False if
-    M_r is not positive definite."""
+    torques in w.tau; inlined into the right-hand side). Leaves pos, vel, th, cth, sth, thd, grf in w and the free accelerations,
+    in reduced column order, in w.x (w.x[ft.col_of_state[a]] is that of free coordinate a).
+    Returns False if M_r is not positive definite."""
     q = w.q
     u = w.u
     u3 = u[TRUNK]
@@ -747,15 +775,16 @@ def free_dynamics(ft, w, x0, ball_on, contact_on):
     fd = w.fd
     fdd = w.fdd
     Ja = w.Jar
-    thb_ = w.thbr
+    thb_ = w.thb
     ai = ft.ang_i
     af = ft.ang_f
     nf = ft.sc_i[0]
     itr = ft.sc_i[1]
+    r1 = ft.sc_i[4]
+    r2 = ft.sc_i[5]
     for k in range(NA):
-        nnz = ai[k, _A_NNZ]
-        for a in range(nnz):
-            Ja[k, ai[k, _A_NZ + a]] = 0.0
+        for a in range(ai[k, _A_NNEW]):
+            Ja[k, ai[k, _A_NZ + MAXNZ + a]] = 0.0
         p = ai[k, _A_PARENT]
         if p >= 0:
             th = w.th[p]
@@ -796,22 +825,16 @@ def free_dynamics(ft, w, x0, ball_on, contact_on):
 
     pi_ = ft.pt_i
     pf = ft.pt_f
-    Jp = w.Jpr
+    Jp = w.Jp
     pos = w.pos
     vel = w.vel
-    bias = w.biasr
+    bias = w.bias
     pos[0, 0] = q[0]
     pos[0, 1] = q[1]
     vel[0, 0] = u[0]
     vel[0, 1] = u[1]
     bias[0, 0] = 0.0
     bias[0, 1] = 0.0
-    cx = ft.sc_i[4]  # P1 = (q1, q2)
-    cy = ft.sc_i[5]
-    Jp[0, 0, cx] = 1.0
-    Jp[0, 1, cx] = 0.0
-    Jp[0, 0, cy] = 0.0
-    Jp[0, 1, cy] = 1.0
     for p in range(1, NP):
         par = pi_[p, _P_PARENT]
         k = pi_[p, _P_ANGLE]
@@ -841,8 +864,8 @@ def free_dynamics(ft, w, x0, ball_on, contact_on):
             ln = pf[p, 0] * q[cq]
             dl = pf[p, 0]
             ld = dl * u[cq]
-        for a in range(pi_[p, _P_NNZ]):
-            c = pi_[p, _P_NZ + a]
+        for a in range(pi_[p, _P_NNEW]):
+            c = pi_[p, _P_NZ + MAXNZ + a]
             Jp[p, 0, c] = 0.0
             Jp[p, 1, c] = 0.0
         for a in range(pi_[par, _P_NNZ]):
@@ -876,6 +899,9 @@ def free_dynamics(ft, w, x0, ball_on, contact_on):
         for j in range(env[i], i + 1):
             M[i, j] = 0.0
     g = ft.sc_f[0]
+    mtot = ft.sc_f[4]
+    M[r1, r1] = mtot
+    M[r2, r2] = mtot
     for b in range(NB):
         p = ft.body_i[b, 0]
         k = ft.body_i[b, 1]
@@ -884,23 +910,34 @@ def free_dynamics(ft, w, x0, ball_on, contact_on):
         npn = pi_[p, _P_NNZ]
         fx = -m * bias[p, 0]
         fy = m * g - m * bias[p, 1]
+        F[r1] += fx
+        F[r2] += fy
         if k >= 0:
             fth = inertia * thb_[k]
             for a in range(npn):
                 ca = pi_[p, _P_NZ + a]
-                jxa = m * Jp[p, 0, ca]
-                jya = m * Jp[p, 1, ca]
-                jta = inertia * Ja[k, ca]
-                F[ca] += Jp[p, 0, ca] * fx + Jp[p, 1, ca] * fy - Ja[k, ca] * fth
+                jx = Jp[p, 0, ca]
+                jy = Jp[p, 1, ca]
+                jt = Ja[k, ca]
+                F[ca] += jx * fx + jy * fy - jt * fth
+                jxa = m * jx
+                jya = m * jy
+                jta = inertia * jt
+                M[r1, ca] += jxa
+                M[r2, ca] += jya
                 for bb in range(a, npn):
                     cb = pi_[p, _P_NZ + bb]
                     M[cb, ca] += jxa * Jp[p, 0, cb] + jya * Jp[p, 1, cb] + jta * Ja[k, cb]
         else:
             for a in range(npn):
                 ca = pi_[p, _P_NZ + a]
-                jxa = m * Jp[p, 0, ca]
-                jya = m * Jp[p, 1, ca]
-                F[ca] += Jp[p, 0, ca] * fx + Jp[p, 1, ca] * fy
+                jx = Jp[p, 0, ca]
+                jy = Jp[p, 1, ca]
+                F[ca] += jx * fx + jy * fy
+                jxa = m * jx
+                jya = m * jy
+                M[r1, ca] += jxa
+                M[r2, ca] += jya
                 for bb in range(a, npn):
                     cb = pi_[p, _P_NZ + bb]
                     M[cb, ca] += jxa * Jp[p, 0, cb] + jya * Jp[p, 1, cb]
@@ -917,8 +954,8 @@ def free_dynamics(ft, w, x0, ball_on, contact_on):
             ey = ry / dist
             sd = ex * (vel[pw, 0] - vel[pp, 0]) + ey * (vel[pw, 1] - vel[pp, 1])
             mag = -(ft.spring_f[s_, 0] * dist * dist * dist + ft.spring_f[s_, 1] * sd)
-            _free_point_force(F, Jp, pi_, pw, mag * ex, mag * ey)
-            _free_point_force(F, Jp, pi_, pp, -mag * ex, -mag * ey)
+            _free_point_force(F, Jp, pi_, r1, r2, pw, mag * ex, mag * ey)
+            _free_point_force(F, Jp, pi_, r1, r2, pp, -mag * ex, -mag * ey)
 
     # hand-ball springs
     if ball_on:
@@ -930,8 +967,8 @@ def free_dynamics(ft, w, x0, ball_on, contact_on):
         fp = -bk * q[BALL_PERP] - bc * u[BALL_PERP]
         fx = fa * j1x - fp * j1y
         fy = fa * j1y + fp * j1x
-        _free_point_force(F, Jp, pi_, ft.sc_i[2], fx, fy)
-        _free_point_force(F, Jp, pi_, ft.sc_i[3], -fx, -fy)
+        _free_point_force(F, Jp, pi_, r1, r2, ft.sc_i[2], fx, fy)
+        _free_point_force(F, Jp, pi_, r1, r2, ft.sc_i[3], -fx, -fy)
 
     # foot-ground contact (as in assemble)
     cpar = ft.contact_par
@@ -952,7 +989,7 @@ def free_dynamics(ft, w, x0, ball_on, contact_on):
             rx = (-cpar[i, 3] * (pos[p, 0] - xr) - cpar[i, 4] * vel[p, 0]) * ry
             w.grf[i, 0] = rx
             w.grf[i, 1] = ry
-            _free_point_force(F, Jp, pi_, p, rx, ry)
+            _free_point_force(F, Jp, pi_, r1, r2, p, rx, ry)
 
     # joint torques: T^T tau (a driven joint's torque acts on q3 through its trunk function)
     for j in range(13):
@@ -962,35 +999,39 @@ def free_dynamics(ft, w, x0, ball_on, contact_on):
         else:
             F[itr] += w.cdrv[J0 + j] * w.tau[j]
 
-    return envelope_cholesky_solve(M, F, env, nf, w.x)
+    return envelope_cholesky_solve(M, F, env, nf, w.x, w.G)
 
 
-@njit(cache=True)
-def envelope_cholesky_solve(A, b, env, n, x):
+@njit(cache=True, error_model="numpy")
+def envelope_cholesky_solve(A, b, env, n, x, dinv):
     """Solve A x = b, A SPD given by its lower triangle inside the row envelopes env (A[i, j] = 0
-    for j < env[i]); the factor overwrites that part of A (a Cholesky factor has no fill outside
-    the envelope). Returns False if A is not positive definite."""
+    for j < env[i]); the factor L overwrites that part of A (a Cholesky factor has no fill
+    outside the envelope), dinv [n] receives 1 / L[i, i]. Returns False if A is not positive
+    definite."""
     for i in range(n):
         ei = env[i]
-        for j in range(ei, i + 1):
+        for j in range(ei, i):
             s = A[i, j]
             k0 = ei if ei > env[j] else env[j]
             for k in range(k0, j):
                 s -= A[i, k] * A[j, k]
-            if j < i:
-                A[i, j] = s / A[j, j]
-            else:
-                if not s > 0.0:
-                    return False
-                A[i, i] = math.sqrt(s)
+            A[i, j] = s * dinv[j]
+        s = A[i, i]
+        for k in range(ei, i):
+            s -= A[i, k] * A[i, k]
+        if not s > 0.0:
+            return False
+        d = math.sqrt(s)
+        A[i, i] = d
+        dinv[i] = 1.0 / d
     for i in range(n):
         s = b[i]
         for k in range(env[i], i):
             s -= A[i, k] * x[k]
-        x[i] = s / A[i, i]
+        x[i] = s * dinv[i]
     for i in range(n - 1, -1, -1):
-        x[i] = x[i] / A[i, i]
-        xi = x[i]
+        xi = x[i] * dinv[i]
+        x[i] = xi
         for k in range(env[i], i):
             x[k] -= A[i, k] * xi
     return True
