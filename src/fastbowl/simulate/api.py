@@ -20,8 +20,7 @@ from fastbowl.errors import InputError
 from fastbowl.model import Model, build_model
 from fastbowl.model import layout as L
 from fastbowl.simulate import integrator as I
-from fastbowl.simulate.kernel import (NQ, TRUNK, assemble, cholesky_solve, free_tables, kinematics,
-                                      new_work, reduce_system)
+from fastbowl.simulate.kernel import NQ, TRUNK, free_tables, new_work
 from fastbowl.simulate.tableaus import METHODS
 
 STATUS_TEXT = {I.RELEASED: "ok", I.NO_RELEASE: "ok", I.DIVERGED_NONFINITE: "diverged",
@@ -112,8 +111,9 @@ def initial_state(model: Model, sim: I.SimConfig, w) -> np.ndarray:
 
 
 def com_velocity(model, sim, w, t, y):
-    I.set_state(model.kd, sim, w, t, y)
-    kinematics(model.kd, w)
+    from fastbowl.simulate.sample import sample_full
+
+    sample_full(model.kd, sim, w, t, y, np.full(6, np.nan), True)
     kd = model.kd
     v = (kd.body_mass[:, None] * w.vel[kd.body_point]).sum(axis=0) / kd.body_mass.sum()
     return v
@@ -226,17 +226,13 @@ def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float 
 
 
 def _sample(model, sim, w, t, y, x0, ball_on):
-    """Evaluate everything at one state; returns (udot_full, tau_driven) and leaves w filled."""
-    kd = model.kd
-    I.set_state(kd, sim, w, t, y)
-    kinematics(kd, w)
-    I._torques(sim, t, w.tau)
-    assemble(kd, w, x0, ball_on, sim.contact_on)
+    """Evaluate everything at one state; returns (M, F, udot_full, tau_driven) and leaves w filled."""
+    from fastbowl.simulate.sample import sample_full
+
+    sample_full(model.kd, sim, w, t, y, x0, ball_on)
     M = w.M.copy()
     F = w.F.copy()
     nf = sim.free.shape[0]
-    reduce_system(w, sim.free, nf, sim.driven, sim.driven.shape[0])
-    cholesky_solve(w.Mr, w.Fr, nf, w.x)
     udot = w.adrv.copy()
     udot[sim.free] = w.x[:nf]
     for c in sim.driven:

@@ -198,6 +198,13 @@ def _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces):
     return changed
 
 
+@njit(cache=True, inline="always")
+def _put_x0(out_x0, i, x0):
+    # element-wise: a row assignment would compile numba's shape-mismatch error path (seconds)
+    for j in range(6):
+        out_x0[i, j] = x0[j]
+
+
 @njit(cache=True)
 def _err_norm(y, ynew, err, rtol, atol):
     s = 0.0
@@ -286,8 +293,9 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
     if not ok:
         return DIVERGED_SOLVE, t, n_out, n_rhs, n_steps, n_rej, t_rel, y_rel, bounces
     while n_out < n_out_max and out_t[n_out] <= t + 1e-15:
-        out_y[n_out] = y
-        out_x0[n_out] = x0
+        for i in range(n):
+            out_y[n_out, i] = y[i]
+        _put_x0(out_x0, n_out, x0)
         out_ball[n_out] = ball_on
         n_out += 1
     g_prev = release_g(kd, sim, w, t, y) if sim.release_on else -1.0
@@ -372,7 +380,7 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
         if not released_now:
             while n_out < n_out_max and out_t[n_out] <= t + 1e-15:
                 _hermite(t_old, yprev, fprev, t, y, k[0], out_t[n_out], out_y[n_out])
-                out_x0[n_out] = x0
+                _put_x0(out_x0, n_out, x0)
                 out_ball[n_out] = ball_on
                 n_out += 1
         # the discrete state changes only between steps. w already holds the kinematics at (t, y):
@@ -388,7 +396,7 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
                 f = (out_t[n_out] - t_old) / (t - t_old)
                 for i in range(n):
                     out_y[n_out, i] = (1.0 - f) * yprev[i] + f * y[i]
-                out_x0[n_out] = x0
+                _put_x0(out_x0, n_out, x0)
                 out_ball[n_out] = ball_on
                 n_out += 1
             ball_on = False

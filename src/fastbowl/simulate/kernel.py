@@ -178,7 +178,7 @@ def fill_driven(kd, t, driven, ndriven, w):
         w.adrv[c] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def kinematics(kd, w):
     """Angles, points, their velocities, bias accelerations and sparse Jacobians (needs fv/fd/fdd)."""
     q = w.q
@@ -292,7 +292,7 @@ def _point_force(F, Jp, pt_nz, pt_nnz, p, fx, fy):
         F[c] += Jp[p, 0, c] * fx + Jp[p, 1, c] * fy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def assemble(kd, w, x0, ball_on, contact_on):
     """Full mass matrix M and forcing F (M udot = F) at the state in w (after kinematics).
 
@@ -391,7 +391,7 @@ def assemble(kd, w, x0, ball_on, contact_on):
         F[J0 + j] += w.tau[j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def cholesky_solve(A, b, n, x):
     """Solve A x = b for the leading n x n block of the SPD matrix A (A is overwritten)."""
     for j in range(n):
@@ -420,7 +420,7 @@ def cholesky_solve(A, b, n, x):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def reduce_system(w, free, nfree, driven, ndriven):
     """Reduce M udot = F to the free coordinates (driven accelerations known).
 
@@ -762,7 +762,7 @@ def _free_point_force(F, Jp, pt_i, r1, r2, p, fx, fy):
     F[r2] += fy
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def free_dynamics(ft, w, x0, ball_on, contact_on):
     """Kinematics, M_r, F_r and the solve in the free coordinates (after set_state and the joint
     torques in w.tau; inlined into the right-hand side). Leaves pos, vel, th, cth, sth, thd, grf in w and the free accelerations,
