@@ -1,11 +1,12 @@
-"""The free-coordinate fast path (kernel.free_dynamics, used by the integrator's right-hand side)
+"""The free-coordinate fast path (kernel.free_system, used by the integrator's right-hand side)
 against the full-coordinate path (kinematics + assemble + reduce_system + cholesky_solve), which
 the Kane oracle checks.
 
 At seeded random states (joint, wobbling and ball offsets, speeds, times along the driver
 histories, touchdown positions, hand-ball springs on or off), in angle mode and torque mode with
 the muscles, for the built-in bowler and for a scrambled copy with the back-foot contact springs
-on: the accelerations and the whole dy/dt must agree to <= 1e-10 relative.
+on: the accelerations and the whole dy/dt must agree to <= 1e-10 relative. And with every
+coordinate free (what the output uses) free_system gives the full M and F to <= 1e-12.
 """
 
 from __future__ import annotations
@@ -20,8 +21,8 @@ from fastbowl.bowler import load_bowler
 from fastbowl.model import build_model
 from fastbowl.simulate import api
 from fastbowl.simulate import integrator as I
-from fastbowl.simulate.kernel import (assemble, cholesky_solve, free_tables, kinematics, new_work,
-                                      reduce_system)
+from fastbowl.simulate.kernel import (NQ, assemble, cholesky_solve, free_system, free_tables,
+                                      full_from_free, kinematics, new_work, reduce_system)
 
 TOLERANCE = 1e-10
 N_STATES = 24
@@ -119,16 +120,25 @@ def _compare(bowler, mode, seed, back_foot=False):
     y0 = api.initial_state(model, sim, w)
     nf = sim.free.shape[0]
     ft = free_tables(model.kd, sim.free, sim.driven)
-    worst_acc, worst_dydt = 0.0, 0.0
+    ft_all = free_tables(model.kd, np.arange(NQ), np.zeros(0, np.int64))
+    worst_acc, worst_dydt, worst_full = 0.0, 0.0, 0.0
     contact_loaded = np.zeros(6, bool)
-    for t, y, x0, ball_on in _random_states(model, sim, y0, N_STATES, seed, back_foot):
+    for n, (t, y, x0, ball_on) in enumerate(_random_states(model, sim, y0, N_STATES, seed, back_foot)):
         fast = np.zeros_like(y)
+        if n % 2:  # the Work left by other tables (the output's all-free evaluation) must not matter
+            free_system(ft_all, w, x0, not ball_on, sim.contact_on)
         assert I.rhs(ft, sim, w, t, y, x0, ball_on, fast)
         contact_loaded |= np.abs(w.grf[:, 1]) > 0
+        # all coordinates free: the full M and F
+        free_system(ft_all, w, x0, ball_on, sim.contact_on)
+        M_all, F_all = full_from_free(ft_all, w)
         full = _full_path_dydt(model, sim, w, t, y, x0, ball_on, fast)
+        worst_full = max(worst_full, np.linalg.norm(M_all - w.M) / np.linalg.norm(w.M),
+                         np.linalg.norm(F_all - w.F) / np.linalg.norm(w.F))
         acc_f, acc = fast[nf:2 * nf], full[nf:2 * nf]
         worst_acc = max(worst_acc, np.linalg.norm(acc_f - acc) / np.linalg.norm(acc))
         worst_dydt = max(worst_dydt, np.linalg.norm(fast - full) / np.linalg.norm(full))
+    assert worst_full <= 1e-12, worst_full
     return worst_acc, worst_dydt, contact_loaded
 
 

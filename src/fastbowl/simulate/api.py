@@ -20,7 +20,7 @@ from fastbowl.errors import InputError
 from fastbowl.model import Model, build_model
 from fastbowl.model import layout as L
 from fastbowl.simulate import integrator as I
-from fastbowl.simulate.kernel import NQ, TRUNK, free_tables, new_work
+from fastbowl.simulate.kernel import NQ, TRUNK, free_system, free_tables, full_from_free, new_work
 from fastbowl.simulate.tableaus import METHODS
 
 STATUS_TEXT = {I.RELEASED: "ok", I.NO_RELEASE: "ok", I.DIVERGED_NONFINITE: "diverged",
@@ -111,9 +111,8 @@ def initial_state(model: Model, sim: I.SimConfig, w) -> np.ndarray:
 
 
 def com_velocity(model, sim, w, t, y):
-    from fastbowl.simulate.sample import sample_full
-
-    sample_full(model.kd, sim, w, t, y, np.full(6, np.nan), True)
+    obs = _Observer(model, sim)
+    _sample(obs, sim, w, t, y, np.full(6, np.nan), True)
     kd = model.kd
     v = (kd.body_mass[:, None] * w.vel[kd.body_point]).sum(axis=0) / kd.body_mass.sum()
     return v
@@ -213,35 +212,51 @@ def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float 
     out_ball = np.zeros(out_t.size, np.bool_)
     h0 = 1e-5 if tab.adaptive else hmax
     t0 = time.perf_counter()
-    ft = free_tables(model.kd, sim.free, sim.driven)
+    obs = _Observer(model, sim)
     status, t_end, n_out, n_rhs, n_steps, n_rej, t_rel, y_rel, bounces = I.integrate(
-        ft, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
+        obs.ft, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
         max_steps, after_release_s)
     wall = time.perf_counter() - t0
     info = dict(status=int(status), t_end=float(t_end), n_rhs=int(n_rhs), n_steps=int(n_steps),
                 n_rejected=int(n_rej), t_release=None if math.isnan(t_rel) else float(t_rel),
                 y_release=y_rel, bounces=bounces.tolist(), wall=wall, method=method)
     return _observe(model, sim, w, out_t[:n_out], out_y[:n_out], out_x0[:n_out], out_ball[:n_out],
-                    info, mode, y0, observe)
+                    info, mode, y0, observe, obs)
 
 
-def _sample(model, sim, w, t, y, x0, ball_on):
-    """Evaluate everything at one state; returns (M, F, udot_full, tau_driven) and leaves w filled."""
-    from fastbowl.simulate.sample import sample_full
+class _Observer:
+    """Evaluates states for the output on the compiled code the integration already has: the
+    right-hand side (free path) for the accelerations, free_system with every coordinate free
+    for the full M and F (driving torques, kinetic energy) -- no further JIT compilation.
 
-    sample_full(model.kd, sim, w, t, y, x0, ball_on)
-    M = w.M.copy()
-    F = w.F.copy()
+    As before the free path, the output's joint torques are those of the torque table only (the
+    muscle torques are not re-evaluated here)."""
+
+    def __init__(self, model, sim):
+        self.ft = free_tables(model.kd, sim.free, sim.driven)
+        self.ft_all = free_tables(model.kd, np.arange(NQ), np.zeros(0, np.int64))
+        self.sim = sim._replace(muscles_on=False)
+        self.dydt = np.zeros(I.n_states(sim))
+
+
+def _sample(obs, sim, w, t, y, x0, ball_on):
+    """Evaluate everything at one state; returns (M, F, udot_full, tau_driven) and leaves w filled
+    (kinematics at the state, contact forces, joint torques)."""
+    y = np.ascontiguousarray(y, dtype=float)
+    x0 = np.ascontiguousarray(x0, dtype=float)
+    I.rhs(obs.ft, obs.sim, w, float(t), y, x0, bool(ball_on), obs.dydt)
     nf = sim.free.shape[0]
     udot = w.adrv.copy()
-    udot[sim.free] = w.x[:nf]
+    udot[sim.free] = obs.dydt[nf:2 * nf]
     for c in sim.driven:
         udot[c] = w.adrv[c] + w.cdrv[c] * udot[TRUNK]
+    free_system(obs.ft_all, w, x0, bool(ball_on), sim.contact_on)
+    M, F = full_from_free(obs.ft_all, w)
     tau_d = M[sim.driven] @ udot - F[sim.driven]
     return M, F, udot, tau_d
 
 
-def _observe(model, sim, w, times, ys, x0s, balls, info, mode, y0, full):
+def _observe(model, sim, w, times, ys, x0s, balls, info, mode, y0, full, obs):
     kd = model.kd
     n = times.size
     mass = kd.body_mass
@@ -261,7 +276,7 @@ def _observe(model, sim, w, times, ys, x0s, balls, info, mode, y0, full):
     hmom = np.zeros(n)
     driven_names = [L.COORDS[c] for c in sim.driven]
     for i in range(n if full else 0):
-        Mf, Ff, udot, tau_d = _sample(model, sim, w, times[i], ys[i], x0s[i], bool(balls[i]))
+        Mf, Ff, udot, tau_d = _sample(obs, sim, w, times[i], ys[i], x0s[i], bool(balls[i]))
         q[i] = w.q
         u[i] = w.u
         for name, p in L.PUBLIC_POINTS:
@@ -319,7 +334,7 @@ def _observe(model, sim, w, times, ys, x0s, balls, info, mode, y0, full):
     grf["front_total"] = grf["front_toe"] + grf["front_mtp"] + grf["front_heel"]
     grf["back_total"] = grf["back_toe"] + grf["back_mtp"] + grf["back_heel"]
 
-    summary = _summary(model, sim, w, info, times, ys, y0, vel, grf, mode)
+    summary = _summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs)
     res = SimulationResult(
         time=times, q=q, u=u, points=pts, velocities=vel, grf=grf, joint_angles=angles,
         joint_torques=torques, energy=energy, angular_momentum=hmom,
@@ -344,7 +359,7 @@ def _activations(sim, times):
             for i, a in enumerate(ACTIONS)}
 
 
-def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode):
+def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs):
     kd = model.kd
     nf = sim.free.shape[0]
     mass = kd.body_mass
@@ -355,11 +370,11 @@ def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode):
     y_end = info["y_release"] if released else (ys[-1] if len(ys) else y0)
     # state at release (or at the end): COM and ball velocity, impulse (quadrature states)
     x0 = np.full(6, np.nan)
-    _sample(model, sim, w, 0.0, y0, x0, True)
+    _sample(obs, sim, w, 0.0, y0, x0, True)
     v_ffc = (mass[:, None] * w.vel[kd.body_point]).sum(0) / M_tot
     ok = bool(np.all(np.isfinite(y_end)))
     if ok:
-        _sample(model, sim, w, t_end, y_end, x0, True)
+        _sample(obs, sim, w, t_end, y_end, x0, True)
         v_end = (mass[:, None] * w.vel[kd.body_point]).sum(0) / M_tot
         v_ball = w.vel[kd.ball_pt].copy()
     else:

@@ -11,7 +11,7 @@ release is an event: the anatomical bowling-shoulder angle reaching the release 
 bisection on a cubic Hermite interpolant and then stepped to exactly.
 
 ``kd`` here is the free-coordinate path's tables (kernel.FreeTables, from kernel.free_tables):
-the right-hand side works in the free coordinates directly (kernel.free_dynamics).
+the right-hand side works in the free coordinates directly (kernel.free_system).
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from numba import njit
 
 from fastbowl.model import layout as L
 from fastbowl.muscles.model import joint_torques, joint_torques_joint_a
-from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, fill_driven, free_dynamics,
-                                      trunk_functions)
+from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, envelope_cholesky_solve,
+                                      fill_driven, free_system, trunk_functions)
 
 Q_BOWLING_SHOULDER = L.CI["bowling_shoulder"]
 F_ASE = L.FI["ASE"]
@@ -123,7 +123,8 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt):
                                   w.tau9, w.dcc)
         for j in range(9):
             w.tau[j] += w.tau9[j]
-    ok = free_dynamics(kd, w, x0, ball_on, sim.contact_on)
+    free_system(kd, w, x0, ball_on, sim.contact_on)
+    ok = envelope_cholesky_solve(w.Mr, w.Fr, kd.env, nf, w.x, w.G)
     cs = kd.col_of_state
     for a in range(nf):
         dydt[a] = y[nf + a]

@@ -12,7 +12,7 @@ from pathlib import Path
 
 _PKG = Path(__file__).resolve().parent.parent  # src/fastbowl
 _MODULES = ("model/layout.py", "simulate/kernel.py", "simulate/integrator.py",
-            "simulate/sample.py", "muscles")
+            "muscles")
 
 
 def _sources() -> list[Path]:

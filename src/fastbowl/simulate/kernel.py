@@ -67,8 +67,8 @@ class Work(NamedTuple):
     angvel: np.ndarray   # [13] their rates
     tau9: np.ndarray     # [9] muscle + passive torques on q21..q29
     dcc: np.ndarray      # [12] d(theta_CC)/dt of the torque generators
-    Jar: np.ndarray      # [NA, NQ] angle Jacobians over the reduced columns (free_dynamics; its
-                         # entries outside each angle's list stay zero). free_dynamics also
+    Jar: np.ndarray      # [NA, NQ] angle Jacobians over the reduced columns (free_system: only
+                         # the entries in each angle's column list are meaningful). It also
                          # uses Jp, thb, bias, Mr, Fr, G and x, with reduced columns
 
 
@@ -178,7 +178,7 @@ def fill_driven(kd, t, driven, ndriven, w):
         w.adrv[c] = acc
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def kinematics(kd, w):
     """Angles, points, their velocities, bias accelerations and sparse Jacobians (needs fv/fd/fdd)."""
     q = w.q
@@ -292,7 +292,7 @@ def _point_force(F, Jp, pt_nz, pt_nnz, p, fx, fy):
         F[c] += Jp[p, 0, c] * fx + Jp[p, 1, c] * fy
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def assemble(kd, w, x0, ball_on, contact_on):
     """Full mass matrix M and forcing F (M udot = F) at the state in w (after kinematics).
 
@@ -391,7 +391,7 @@ def assemble(kd, w, x0, ball_on, contact_on):
         F[J0 + j] += w.tau[j]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def cholesky_solve(A, b, n, x):
     """Solve A x = b for the leading n x n block of the SPD matrix A (A is overwritten)."""
     for j in range(n):
@@ -420,7 +420,7 @@ def cholesky_solve(A, b, n, x):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def reduce_system(w, free, nfree, driven, ndriven):
     """Reduce M udot = F to the free coordinates (driven accelerations known).
 
@@ -763,11 +763,15 @@ def _free_point_force(F, Jp, pt_i, r1, r2, p, fx, fy):
 
 
 @njit(cache=True, error_model="numpy")
-def free_dynamics(ft, w, x0, ball_on, contact_on):
-    """Kinematics, M_r, F_r and the solve in the free coordinates (after set_state and the joint
-    torques in w.tau; inlined into the right-hand side). Leaves pos, vel, th, cth, sth, thd, grf in w and the free accelerations,
-    in reduced column order, in w.x (w.x[ft.col_of_state[a]] is that of free coordinate a).
-    Returns False if M_r is not positive definite."""
+def free_system(ft, w, x0, ball_on, contact_on):
+    """Kinematics, M_r and F_r in the free coordinates (after set_state and the joint torques in
+    w.tau): pos, vel, th, cth, sth, thd, grf into w; M_r (lower triangle, inside the envelope
+    ft.env) into w.Mr and F_r into w.Fr, in reduced column order. Then
+    envelope_cholesky_solve(w.Mr, w.Fr, ft.env, nf, w.x, w.G) gives the free accelerations
+    (w.x[ft.col_of_state[a]] is that of free coordinate a).
+
+    With tables for all 33 coordinates free (free_tables(kd, range(NQ), [])) this is the full
+    M and F of kinematics + assemble, permuted (full_from_free)."""
     q = w.q
     u = w.u
     u3 = u[TRUNK]
@@ -906,41 +910,35 @@ def free_dynamics(ft, w, x0, ball_on, contact_on):
         p = ft.body_i[b, 0]
         k = ft.body_i[b, 1]
         m = ft.body_f[b, 0]
-        inertia = ft.body_f[b, 1]
         npn = pi_[p, _P_NNZ]
         fx = -m * bias[p, 0]
         fy = m * g - m * bias[p, 1]
         F[r1] += fx
         F[r2] += fy
-        if k >= 0:
+        for a in range(npn):
+            ca = pi_[p, _P_NZ + a]
+            jx = Jp[p, 0, ca]
+            jy = Jp[p, 1, ca]
+            F[ca] += jx * fx + jy * fy
+            jxa = m * jx
+            jya = m * jy
+            M[r1, ca] += jxa
+            M[r2, ca] += jya
+            for bb in range(a, npn):
+                cb = pi_[p, _P_NZ + bb]
+                M[cb, ca] += jxa * Jp[p, 0, cb] + jya * Jp[p, 1, cb]
+        if k >= 0:  # rotational inertia, over the angle's own (fewer) columns
+            inertia = ft.body_f[b, 1]
             fth = inertia * thb_[k]
-            for a in range(npn):
-                ca = pi_[p, _P_NZ + a]
-                jx = Jp[p, 0, ca]
-                jy = Jp[p, 1, ca]
+            nk = ai[k, _A_NNZ]
+            for a in range(nk):
+                ca = ai[k, _A_NZ + a]
                 jt = Ja[k, ca]
-                F[ca] += jx * fx + jy * fy - jt * fth
-                jxa = m * jx
-                jya = m * jy
+                F[ca] -= jt * fth
                 jta = inertia * jt
-                M[r1, ca] += jxa
-                M[r2, ca] += jya
-                for bb in range(a, npn):
-                    cb = pi_[p, _P_NZ + bb]
-                    M[cb, ca] += jxa * Jp[p, 0, cb] + jya * Jp[p, 1, cb] + jta * Ja[k, cb]
-        else:
-            for a in range(npn):
-                ca = pi_[p, _P_NZ + a]
-                jx = Jp[p, 0, ca]
-                jy = Jp[p, 1, ca]
-                F[ca] += jx * fx + jy * fy
-                jxa = m * jx
-                jya = m * jy
-                M[r1, ca] += jxa
-                M[r2, ca] += jya
-                for bb in range(a, npn):
-                    cb = pi_[p, _P_NZ + bb]
-                    M[cb, ca] += jxa * Jp[p, 0, cb] + jya * Jp[p, 1, cb]
+                for bb in range(a, nk):
+                    cb = ai[k, _A_NZ + bb]
+                    M[cb, ca] += jta * Ja[k, cb]
 
     # wobbling masses (as in assemble)
     for s_ in range(ft.spring_i.shape[0]):
@@ -999,8 +997,6 @@ def free_dynamics(ft, w, x0, ball_on, contact_on):
         else:
             F[itr] += w.cdrv[J0 + j] * w.tau[j]
 
-    return envelope_cholesky_solve(M, F, env, nf, w.x, w.G)
-
 
 @njit(cache=True, error_model="numpy")
 def envelope_cholesky_solve(A, b, env, n, x, dinv):
@@ -1035,3 +1031,13 @@ def envelope_cholesky_solve(A, b, env, n, x, dinv):
         for k in range(env[i], i):
             x[k] -= A[i, k] * xi
     return True
+
+
+def full_from_free(ft_all, w):
+    """(M, F) in full-coordinate order from w after free_system with all-free tables ft_all."""
+    n = ft_all.env.shape[0]
+    col = ft_all.col_of_state
+    low = np.tril(w.Mr[:n, :n])
+    low[np.arange(n)[None, :] < ft_all.env[:, None]] = 0.0   # outside the envelope: not written
+    Mr = low + low.T - np.diag(np.diag(low))
+    return Mr[np.ix_(col, col)], w.Fr[:n][col].copy()
