@@ -87,11 +87,19 @@ def new_work() -> Work:
 
 @njit(cache=True, inline="always")
 def trunk_functions(kd, q3, fv, fd, fdd):
-    """Fourier series of the trunk angle (thesis section 5.6.2): value, d/dq3, d2/dq3^2."""
-    nh = kd.f_a.shape[1]
-    for i in range(kd.f_a0.shape[0]):
-        w = kd.f_omega[i]
-        v = kd.f_a0[i] + kd.f_offset[i]
+    """Fourier series of the trunk angle (thesis section 5.6.2): value, d/dq3, d2/dq3^2.
+
+    A thin inlined wrapper: the work is one separately compiled function of plain arrays
+    (compiled once, not once per caller, and cheap to call)."""
+    _trunk_functions(kd.f_a0, kd.f_a, kd.f_b, kd.f_omega, kd.f_offset, q3, fv, fd, fdd)
+
+
+@njit(cache=True)
+def _trunk_functions(f_a0, f_a, f_b, f_omega, f_offset, q3, fv, fd, fdd):
+    nh = f_a.shape[1]
+    for i in range(f_a0.shape[0]):
+        w = f_omega[i]
+        v = f_a0[i] + f_offset[i]
         d = 0.0
         dd = 0.0
         c1 = math.cos(w * q3)
@@ -101,8 +109,8 @@ def trunk_functions(kd, q3, fv, fd, fdd):
         for n in range(nh):
             # cos/sin of (n+1) w q3 by the angle-addition recurrence
             c, s = c * c1 - s * s1, s * c1 + c * s1
-            a = kd.f_a[i, n]
-            b = kd.f_b[i, n]
+            a = f_a[i, n]
+            b = f_b[i, n]
             nw = (n + 1) * w
             v += a * c + b * s
             d += nw * (b * c - a * s)
@@ -158,24 +166,33 @@ def eval_driver(drv_x, drv_c, drv_n, j, t):
 
 @njit(cache=True, inline="always")
 def fill_driven(kd, t, driven, ndriven, w):
-    """Set q, u of the driven joints (after trunk_functions); record their known accelerations."""
-    u3 = w.u[TRUNK]
+    """Set q, u of the driven joints (after trunk_functions); record their known accelerations.
+
+    A thin inlined wrapper around one separately compiled function of plain arrays."""
+    _fill_driven(kd.drv_x, kd.drv_c, kd.drv_n, kd.drv_func, kd.drv_fsign, t, driven, ndriven,
+                 w.fv, w.fd, w.fdd, w.q, w.u, w.cdrv, w.adrv)
+
+
+@njit(cache=True)
+def _fill_driven(drv_x, drv_c, drv_n, drv_func, drv_fsign, t, driven, ndriven, fv, fd, fdd, q, u,
+                 cdrv, adrv):
+    u3 = u[TRUNK]
     for a in range(ndriven):
         c = driven[a]
         j = c - J0
-        val, vel, acc = eval_driver(kd.drv_x, kd.drv_c, kd.drv_n, j, t)
-        f = kd.drv_func[j]
+        val, vel, acc = eval_driver(drv_x, drv_c, drv_n, j, t)
+        f = drv_func[j]
         if f >= 0:
-            s = kd.drv_fsign[j]
-            val += s * w.fv[f]
-            vel += s * w.fd[f] * u3
-            acc += s * w.fdd[f] * u3 * u3
-            w.cdrv[c] = s * w.fd[f]
+            s = drv_fsign[j]
+            val += s * fv[f]
+            vel += s * fd[f] * u3
+            acc += s * fdd[f] * u3 * u3
+            cdrv[c] = s * fd[f]
         else:
-            w.cdrv[c] = 0.0
-        w.q[c] = val
-        w.u[c] = vel
-        w.adrv[c] = acc
+            cdrv[c] = 0.0
+        q[c] = val
+        u[c] = vel
+        adrv[c] = acc
 
 
 @njit(cache=True)
