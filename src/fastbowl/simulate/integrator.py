@@ -9,6 +9,9 @@ Discrete state carried between steps (never inside a step): each contact point's
 (NaN until it touches down; reset at take-off) and whether the hand-ball springs are on. Ball
 release is an event: the anatomical bowling-shoulder angle reaching the release angle, located by
 bisection on a cubic Hermite interpolant and then stepped to exactly.
+
+``kd`` here is the free-coordinate path's tables (kernel.FreeTables, from kernel.free_tables):
+the right-hand side works in the free coordinates directly (kernel.free_system).
 """
 
 from __future__ import annotations
@@ -21,8 +24,8 @@ from numba import njit
 
 from fastbowl.model import layout as L
 from fastbowl.muscles.model import joint_torques, joint_torques_joint_a, joint_torques_stage
-from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, assemble, cholesky_solve,
-                                      fill_driven, kinematics, reduce_system, trunk_functions)
+from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, envelope_cholesky_solve,
+                                      fill_driven, free_system, trunk_functions)
 
 Q_BOWLING_SHOULDER = L.CI["bowling_shoulder"]
 F_ASE = L.FI["ASE"]
@@ -116,7 +119,6 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg=0.0):
     """
     nf = sim.free.shape[0]
     set_state(kd, sim, w, t, y)
-    kinematics(kd, w)
     _torques(sim, t, w.tau)
     if sim.muscles_on:
         c0 = 2 * nf + N_IMPULSE
@@ -131,12 +133,12 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg=0.0):
                                   w.tau9, w.dcc)
         for j in range(9):
             w.tau[j] += w.tau9[j]
-    assemble(kd, w, x0, ball_on, sim.contact_on)
-    reduce_system(w, sim.free, nf, sim.driven, sim.driven.shape[0])
-    ok = cholesky_solve(w.Mr, w.Fr, nf, w.x)
+    free_system(kd, w, x0, ball_on, sim.contact_on)
+    ok = envelope_cholesky_solve(w.Mr, w.Fr, kd.env, nf, w.x, w.G)
+    cs = kd.col_of_state
     for a in range(nf):
         dydt[a] = y[nf + a]
-        dydt[nf + a] = w.x[a]
+        dydt[nf + a] = w.x[cs[a]]
     fx = 0.0
     fy = 0.0
     bx = 0.0
@@ -205,6 +207,13 @@ def _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces):
         pen_prev[i] = pen
         xprev[i] = xx
     return changed
+
+
+@njit(cache=True, inline="always")
+def _put_x0(out_x0, i, x0):
+    # element-wise: a row assignment would compile numba's shape-mismatch error path (seconds)
+    for j in range(6):
+        out_x0[i, j] = x0[j]
 
 
 @njit(cache=True)
@@ -333,8 +342,9 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
     if not ok:
         return DIVERGED_SOLVE, t, n_out, n_rhs, n_steps, n_rej, t_rel, y_rel, bounces
     while n_out < n_out_max and out_t[n_out] <= t + 1e-15:
-        out_y[n_out] = y
-        out_x0[n_out] = x0
+        for i in range(n):
+            out_y[n_out, i] = y[i]
+        _put_x0(out_x0, n_out, x0)
         out_ball[n_out] = ball_on
         n_out += 1
     g_prev = release_g(kd, sim, w, t, y) if sim.release_on else -1.0
@@ -420,15 +430,15 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
         if not released_now:
             while n_out < n_out_max and out_t[n_out] <= t + 1e-15:
                 _hermite(t_old, yprev, fprev, t, y, k[0], out_t[n_out], out_y[n_out])
-                out_x0[n_out] = x0
+                _put_x0(out_x0, n_out, x0)
                 out_ball[n_out] = ball_on
                 n_out += 1
         # the discrete state changes only between steps. w already holds the kinematics at (t, y):
         # from the FSAL last stage or the new first stage (release_g re-sets the same state);
-        # only a located release moved the state since
+        # only a located release moved the state since (k[0] is re-evaluated below then)
         if released_now:
-            set_state(kd, sim, w, t, y)
-            kinematics(kd, w)
+            rhs(kd, sim, w, t, y, x0, ball_on, k[0])
+            n_rhs += 1
         changed = _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces)
         if released_now:
             # outputs before the release instant use the pre-release interval: linear is enough
@@ -436,7 +446,7 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
                 f = (out_t[n_out] - t_old) / (t - t_old)
                 for i in range(n):
                     out_y[n_out, i] = (1.0 - f) * yprev[i] + f * y[i]
-                out_x0[n_out] = x0
+                _put_x0(out_x0, n_out, x0)
                 out_ball[n_out] = ball_on
                 n_out += 1
             ball_on = False
