@@ -28,6 +28,11 @@ def test_muscles_move_the_torque_driven_joints(felton):
     assert on.activations["bowling_shoulder_extension"][0] == pytest.approx(
         0.29 + (0.98 - 0.29) * z**3 * (6 * z**2 - 15 * z + 10))
     assert "penalties" in on.summary and "front_ankle_beyond_range_deg" in on.summary["penalties"]
+    # the output's joint torques are the torques that moved the joints: the bowling shoulder has
+    # only its extensor, T = 71 Nm x A(t) on q29 (section 6.2.3), no passive torque
+    a0 = on.activations["bowling_shoulder_extension"][0]
+    assert on.joint_torques["bowling_shoulder"][0] == pytest.approx(71.0 * a0, rel=1e-9)
+    assert np.abs(on.joint_torques["front_knee"]).max() > 1.0
 
 
 def test_out_of_bounds_activation_is_a_clear_error(tmp_path, capsys):
