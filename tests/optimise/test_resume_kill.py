@@ -95,12 +95,22 @@ def test_sigkill_then_resume_is_exact(tmp_path, method):
 def test_ctrl_c_stops_workers_and_leaves_a_resumable_run(tmp_path):
     case = CASES["ga"]
     path = tmp_path / "interrupted.sqlite"
-    proc = _start(path, case, workers=2, delay=0.003)
+    # 0.02 s a call: the whole child run takes ~12 s, so it cannot end before the interrupt
+    proc = _start(path, case, workers=2, delay=0.02)
     _wait_for_steps(proc, path, 4)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    sent = 1
+    try:
+        _, err = proc.communicate(timeout=3)
+    except subprocess.TimeoutExpired:
+        sent = 2
+        # Python drops a KeyboardInterrupt raised inside a __del__ or callback ("Exception
+        # ignored"); a user then presses Ctrl-C again. Seen once on a fresh clone.
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
     assert proc.returncode != 0 and b"KeyboardInterrupt" in err
-    assert err.count(b"Traceback") == 1  # the parent's only: workers ignore SIGINT
+    # the parent's only: workers ignore SIGINT (a dropped first interrupt prints no traceback)
+    assert err.count(b"Traceback") == 1, (sent, err.decode()[-2000:])
     resumed = minimize(SlowSphere(), BOUNDS, workers=1, checkpoint=path, resume=True, **case)
     _same(resumed, minimize(SlowSphere(), BOUNDS, workers=1, **case))
     assert os.path.getsize(path) > 0
