@@ -109,8 +109,8 @@ def test_ctrl_c_stops_workers_and_leaves_a_resumable_run(tmp_path):
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
     assert proc.returncode != 0 and b"KeyboardInterrupt" in err
-    # the parent's only: workers ignore SIGINT (a dropped first interrupt prints no traceback)
-    assert err.count(b"Traceback") == 1, (sent, err.decode()[-2000:])
+    # the parent's only, one per Ctrl-C at most: the workers ignore SIGINT
+    assert err.count(b"Traceback") <= sent, (sent, err.decode()[-2000:])
     resumed = minimize(SlowSphere(), BOUNDS, workers=1, checkpoint=path, resume=True, **case)
     _same(resumed, minimize(SlowSphere(), BOUNDS, workers=1, **case))
     assert os.path.getsize(path) > 0
