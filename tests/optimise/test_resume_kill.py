@@ -37,7 +37,15 @@ def _start(path: Path, case: dict, workers: int, delay: float) -> subprocess.Pop
         "from fastbowl.optimise import minimize\n"
         "minimize(SlowSphere(%r), %r, workers=%d, checkpoint=%r, **%r)\n"
     ) % (str(HERE), delay, BOUNDS, workers, str(path), case)
-    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    # the child starts with Ctrl-C at its default action, as from a terminal: a disposition of
+    # "ignore" is inherited through exec, and something earlier in a full test session can leave
+    # SIGINT ignored in this process (seen on a fresh clone: the child then ran to the end, exit 0)
+    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=_default_sigint)
+
+
+def _default_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def _committed_steps(path: Path) -> int:
@@ -108,7 +116,8 @@ def test_ctrl_c_stops_workers_and_leaves_a_resumable_run(tmp_path):
         # ignored"); a user then presses Ctrl-C again. Seen once on a fresh clone.
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
-    assert proc.returncode != 0 and b"KeyboardInterrupt" in err
+    assert proc.returncode != 0 and b"KeyboardInterrupt" in err, (
+        proc.returncode, sent, signal.getsignal(signal.SIGINT), err.decode()[-2000:])
     # the parent's only, one per Ctrl-C at most: the workers ignore SIGINT
     assert err.count(b"Traceback") <= sent, (sent, err.decode()[-2000:])
     resumed = minimize(SlowSphere(), BOUNDS, workers=1, checkpoint=path, resume=True, **case)
