@@ -37,14 +37,14 @@ def main() -> None:
     from fastbowl.muscles.torque_surface import KSEC, WHI, WLO, p_and_dp, t_theta
     from fastbowl.simulate import api
     from fastbowl.simulate import integrator as I
-    from fastbowl.simulate.kernel import anatomical_angles, kinematics, new_work
+    from fastbowl.simulate.kernel import anatomical_angles, free_tables, new_work
     from fastbowl.simulate.tableaus import METHODS
 
     model = build_model(load_bowler("felton2014"), "torque")
     sim = api.make_config(model, "torque", None, True, False)
     w = new_work()
     y = api.initial_state(model, sim, w)
-    kd = model.kd
+    kd = free_tables(model.kd, sim.free, sim.driven)  # the integrator runs on the free path
     tab = METHODS[args.method]()
     s, p_ord = tab.b.size, tab.order
     n, nf = y.size, sim.free.shape[0]
@@ -58,13 +58,7 @@ def main() -> None:
     pen_prev, xprev = np.zeros(6), np.zeros(6)
     bounces = np.zeros(6, np.int64)
     I.rhs(kd, sim, w, 0.0, y, x0, True, k[0])
-    for i in range(6):
-        pt = kd.contact_pt[i]
-        pen_prev[i] = kd.contact_par[i, 0] - w.pos[pt, 1]
-        xprev[i] = w.pos[pt, 0]
-        if pen_prev[i] > 0.0:
-            inside[i] = True
-            x0[i] = xprev[i]
+    I.initial_contact(kd, w, x0, inside, pen_prev, xprev)
     I.rhs(kd, sim, w, 0.0, y, x0, True, k[0])
     t, h, rtol, atol, T = 0.0, 1e-5, 1e-7, 1e-8, args.t_max
     log, states = [], []
@@ -115,7 +109,6 @@ def main() -> None:
     clamped = np.zeros(12, np.int64)
     for si, (tt, yy) in enumerate(states):
         I.set_state(kd, sim, w, tt, yy)
-        kinematics(kd, w)
         anatomical_angles(w)
         for i in range(12):
             p = sim.gen[i]

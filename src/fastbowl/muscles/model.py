@@ -147,6 +147,14 @@ def _add_passive(ang, angvel, passive, tau_out):
 
 
 @njit(cache=True, inline="always")
+def _bowling_shoulder_and_passive(t, ang, angvel, gen, act, passive, tau_out):
+    """The lone bowling-shoulder extensor (T = T0 A(t), section 6.2.3) and the passive torques."""
+    tau_out[BOWLING_SHOULDER_TAU] += (BOWLING_SHOULDER_SIGN * gen[BOWLING_SHOULDER, T0]
+                                      * activation_level(t, act[BOWLING_SHOULDER]))
+    _add_passive(ang, angvel, passive, tau_out)
+
+
+@njit(cache=True, inline="always")
 def _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, joint_a):
     for j in range(9):
         tau_out[j] = 0.0
@@ -161,9 +169,7 @@ def _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out
             w = solve_omega_cc(a, th, theta_cc[i], p)
         dcc_out[i] = -w
         tau_out[GEN_TAU[i]] += GEN_TAU_SIGN[i] * p[KSEC] * (th - theta_cc[i])
-    tau_out[BOWLING_SHOULDER_TAU] += (BOWLING_SHOULDER_SIGN * gen[BOWLING_SHOULDER, T0]
-                                      * activation_level(t, act[BOWLING_SHOULDER]))
-    _add_passive(ang, angvel, passive, tau_out)
+    _bowling_shoulder_and_passive(t, ang, angvel, gen, act, passive, tau_out)
 
 
 @njit(cache=True)
@@ -195,9 +201,7 @@ def joint_torques_stage(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dc
         theta_cc[i] = theta_cc[i] - hg * w
         dcc_out[i] = -w
         tau_out[GEN_TAU[i]] += GEN_TAU_SIGN[i] * p[KSEC] * (th - theta_cc[i])
-    tau_out[BOWLING_SHOULDER_TAU] += (BOWLING_SHOULDER_SIGN * gen[BOWLING_SHOULDER, T0]
-                                      * activation_level(t, act[BOWLING_SHOULDER]))
-    _add_passive(ang, angvel, passive, tau_out)
+    _bowling_shoulder_and_passive(t, ang, angvel, gen, act, passive, tau_out)
 
 
 @njit(cache=True)

@@ -181,6 +181,19 @@ def _hermite(t0, y0, f0, t1, y1, f1, t, out):
 
 
 @njit(cache=True)
+def initial_contact(kd, w, x0, inside, pen_prev, xprev):
+    """Contact state at the first state (kinematics in w): a point already below its natural
+    length is in contact, touched down where it is."""
+    for i in range(6):
+        p = kd.contact_pt[i]
+        pen_prev[i] = kd.contact_par[i, 0] - w.pos[p, 1]
+        xprev[i] = w.pos[p, 0]
+        if pen_prev[i] > 0.0:
+            inside[i] = True
+            x0[i] = xprev[i]
+
+
+@njit(cache=True)
 def _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces):
     """After an accepted step (kinematics at the new state in w): touchdown/take-off bookkeeping.
 
@@ -330,13 +343,7 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
     # initial contact state and first stage
     ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0])
     n_rhs += 1
-    for i in range(6):
-        p = kd.contact_pt[i]
-        pen_prev[i] = kd.contact_par[i, 0] - w.pos[p, 1]
-        xprev[i] = w.pos[p, 0]
-        if pen_prev[i] > 0.0:
-            inside[i] = True
-            x0[i] = xprev[i]
+    initial_contact(kd, w, x0, inside, pen_prev, xprev)
     ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0]) and ok
     n_rhs += 1
     if not ok:
