@@ -6,7 +6,8 @@ rhs_us: one right-hand side (kinematics, forces, mass matrix, reduction, solve) 
 torque-driven model with its muscles, warm. simulate_angle_ms / simulate_torque_ms: one
 reference simulation from front foot contact to ball release (both modes release when the bowling
 shoulder reaches the bowler's release angle; torque mode is the matched trial, Appendix 11
-activations), integration only.
+activations), integration only; the built-in bowler holds its front MTP locked (README), and
+simulate_torque_spring_mtp_ms is the same run with the thesis's 95868 Nm/rad MTP spring.
 sims_per_s_all_cores: angle-mode simulations per second with one process per core.
 Both wall and process-CPU medians are printed: on a shared machine the CPU figure is the
 steadier one.
@@ -61,11 +62,22 @@ def _rhs_us(n_calls: int, repeats: int):
     return out
 
 
-def _sim_ms(mode: str, runs: int, t_max: float | None):
+def _spring_bowler():
+    """The built-in bowler with the thesis's front MTP spring instead of the locked joint."""
+    import copy
+
+    from fastbowl.bowler import Bowler, load_bowler
+
+    d = copy.deepcopy(load_bowler("felton2014").data)
+    d["torque"]["passive"]["front_mtp_model"] = "spring"
+    return Bowler(data=d, path="felton2014 (front MTP spring)", name="felton2014-spring")
+
+
+def _sim_ms(mode: str, runs: int, t_max: float | None, bowler=None):
     from fastbowl.bowler import load_bowler
     from fastbowl.simulate import simulate
 
-    b = load_bowler("felton2014")
+    b = bowler if bowler is not None else load_bowler("felton2014")
     simulate(b, mode, observe=False, t_max=t_max)  # warm (JIT)
     wall, cpu, rhs = [], [], 0
     for _ in range(runs):
@@ -115,6 +127,7 @@ def main() -> None:
     rhs = _rhs_us(2000, 15)
     a_wall, a_cpu, a_rhs, a_rel, a_t = _sim_ms("angle", args.runs, None)
     t_wall, t_cpu, t_rhs, t_rel, t_t = _sim_ms("torque", args.runs, None)
+    s_wall, s_cpu, s_rhs, _, _ = _sim_ms("torque", max(5, args.runs // 4), None, _spring_bowler())
     out = {
         "rhs_us": round(rhs["torque"][0], 2),
         "rhs_us_cpu": round(rhs["torque"][1], 2),
@@ -127,6 +140,9 @@ def main() -> None:
         "simulate_torque_ms_cpu": round(t_cpu, 2),
         "simulate_torque_rhs_evaluations": t_rhs,
         "simulate_torque_released": t_rel,
+        "simulate_torque_spring_mtp_ms": round(s_wall, 2),
+        "simulate_torque_spring_mtp_ms_cpu": round(s_cpu, 2),
+        "simulate_torque_spring_mtp_rhs_evaluations": s_rhs,
         "simulated_duration_angle_s": a_t,
         "simulated_duration_torque_s": t_t,
         "sims_per_s_all_cores": round(_throughput(4 * (os.cpu_count() or 1)), 2),

@@ -15,14 +15,14 @@ the torque-driven run against the recorded trial-1 figures with the issue's tole
 score = sum over the five figures of (error / tolerance)^2 + penalties (1 per degree outside
 Table 8.2, 1 per cm of foot or wobbling excess, 10 per foot take-off); a run that does not
 release scores 100 + the degrees its bowling shoulder fell short of the release angle. Every
-figure is within its tolerance when each term is <= 1. The front-ankle excess is weighted 0.1:
-it comes from the front heel starting 5.5 cm inside its contact spring with the thesis's initial
-angles and natural lengths (README, docs/simulator.md), which no stand-in changes (measured over
-the first 18 calibration runs: 12.4-18.6 deg whatever the functions), and at weight 1 it would
-swamp the five figures. It is reported, and the matched-trial test still requires no penalties.
+figure is within its tolerance when each term is <= 1. (With the thesis's printed front-heel
+natural length, 0.062 m, the heel started 5.5 cm inside its spring and the front ankle went
+11-19 deg beyond its Table 8.2 bound whatever the stand-ins; the built-in bowler reads the heel
+natural length as the heel's height at FFC instead: bowler file [contact.front.heel].)
 
     python tools/calibrate_matched.py --evaluate            # score the built-in bowler as it is
     python tools/calibrate_matched.py --evals 200 --checkpoint runs/calib.sqlite [--resume]
+        [--write src/fastbowl/bowlers/felton2014.toml]
 
 Prints the best parameters and the TOML of the calibrated functions. Seeded (CMA-ES, --seed).
 """
@@ -33,6 +33,7 @@ import argparse
 import copy
 import json
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -88,15 +89,10 @@ def figures(r) -> dict:
     return out
 
 
-ANKLE_WEIGHT = 0.1
-
-
 def penalty_score(p: dict) -> float:
     total = 0.0
     for k, v in p.items():
-        if k == "front_ankle_beyond_range_deg":
-            total += ANKLE_WEIGHT * v
-        elif k.endswith("_deg"):
+        if k.endswith("_deg"):
             total += v
         elif k.endswith("_m"):
             total += 100.0 * v
@@ -155,6 +151,9 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--checkpoint", default=None)
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--write", default=None, metavar="BOWLER_TOML",
+                    help="write the calibrated values into this bowler file (in place; the "
+                    "coefficients, calibrated_release_value, calibration note and release angle)")
     ap.add_argument("--x0", default=None, help="start point: comma-separated values in the units of "
                     "PARAMS (default: the bowler's current stand-ins)")
     args = ap.parse_args(argv)
@@ -185,7 +184,49 @@ def main(argv=None) -> int:
         tf = d["trunk_functions"][name]
         print(f"[trunk_functions.{name}]\na0 = {tf['a0']!r}\na = {tf['a']!r}\nb = {tf['b']!r}\n"
               f"calibrated_release_value = {float(v)!r}\n")
+    if args.write:
+        write_calibration(Path(args.write), d, res.x, res.nfev, args.seed)
     return 0
+
+
+def _set_key(text: str, table: str, key: str, value: str) -> str:
+    """Replace `key = ...` (one line) inside [table] of a TOML text."""
+    start = text.index(f"[{table}]\n")
+    nxt = re.search(r"^\[", text[start + 1:], re.M)
+    end = start + 1 + nxt.start() if nxt else len(text)
+    block, n = re.subn(rf"^{key} = .*$", lambda _: f"{key} = {value}", text[start:end], count=1,
+                       flags=re.M)
+    if n != 1:
+        raise SystemExit(f"{table}.{key} not found in the bowler file")
+    return text[:start] + block + text[end:]
+
+
+def write_calibration(path: Path, d: dict, x, nfev: int, seed: int) -> None:
+    text = path.read_text()
+    for (name, (lo, hi), unit), v in zip(PARAMS, x):
+        if name == "release_angle":
+            text = _set_key(text, "release", "shoulder_angle", repr(d["release"]["shoulder_angle"]))
+            text = _set_key(text, "release", "reasoning", json.dumps(
+                f"calibrated with the trunk functions (tools/calibrate_matched.py, CMA-ES seed {seed}, "
+                f"{nfev} torque-driven runs): {float(v):.1f} deg of the anatomical bowling-shoulder "
+                "angle (AHSE), first guess 150 deg; the thesis chose it inside the window of recorded "
+                "shoulder angles before release (section 7.2.2.2); max_time bounds a simulation that "
+                "never releases"))
+            continue
+        table = f"trunk_functions.{name}"
+        tf = d["trunk_functions"][name]
+        text = _set_key(text, table, "a0", repr(tf["a0"]))
+        text = _set_key(text, table, "a", repr(tf["a"]))
+        text = _set_key(text, table, "b", repr(tf["b"]))
+        text = _set_key(text, table, "calibrated_release_value", repr(float(v)))
+        shown = f"{float(v):.4g} {unit}"
+        text = _set_key(text, table, "calibration", json.dumps(
+            f"calibrated: tools/calibrate_matched.py (CMA-ES, seed {seed}, {nfev} torque-driven "
+            "runs) moved the release-posture end of the stand-in line so that the torque-driven run "
+            "matches the recorded trial-1 ball speed, COM velocity at release and net impulse with no "
+            f"penalties (README, matched trial); value at q3 = 30 deg: {shown} (bounds {lo:g} to "
+            f"{hi:g})"))
+    path.write_text(text)
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ torque-driven joint's anatomical angle sampled every 0.5 ms over the impact (0-1
 5 ms from there to ball release, then held. The four joints that are angle-driven in both modes are left as they are.
 
     python tools/standin_angle_histories.py > /tmp/drivers.toml
+    python tools/standin_angle_histories.py --write src/fastbowl/bowlers/felton2014.toml
 
 Driven by these histories the angle-driven model follows the torque-driven run only roughly
 (README, "matched trial"): its initial joint velocities are the splines' end derivatives, and the
@@ -49,20 +50,47 @@ def histories(bowler="felton2014"):
     return out, t_rel
 
 
-def main() -> None:
-    h, t_rel = histories()
+def tables(h: dict, t_rel: float) -> dict[str, str]:
+    out = {}
     for j, (t, v) in h.items():
-        print(f"[drivers.{j}]")
-        print(f"time = [{', '.join(f'{x:.4f}' for x in t)}]")
-        print(f"angle = [{', '.join(f'{x:.6f}' for x in v)}]")
-        print('used_in = "angle"')
-        print('source = "stand-in: tools/standin_angle_histories.py (the torque-driven matched run of this '
-              'bowler, sampled every 0.5 ms over the impact (0-15 ms) and every 5 ms to its release, then held)"')
-        print("stand_in = true")
-        print(f'reasoning = "no recorded history is printed in the thesis; the torque-driven matched trial '
-              f'reproduced the recorded angles to 1.8 deg RMS (Table 8.4), so its kinematics stand in for the '
-              f'record (release at {t_rel:.4f} s)"')
-        print()
+        out[j] = "\n".join([
+            f"[drivers.{j}]",
+            f"time = [{', '.join(f'{x:.4f}' for x in t)}]",
+            f"angle = [{', '.join(f'{x:.6f}' for x in v)}]",
+            'used_in = "angle"',
+            'source = "stand-in: tools/standin_angle_histories.py (the torque-driven matched run of this '
+            'bowler, sampled every 0.5 ms over the impact (0-15 ms) and every 5 ms to its release, then held)"',
+            "stand_in = true",
+            'reasoning = "no recorded history is printed in the thesis; the torque-driven matched trial '
+            'reproduced the recorded angles to 1.8 deg RMS (Table 8.4), so its kinematics stand in for the '
+            f'record (release at {t_rel:.4f} s)"',
+        ])
+    return out
+
+
+def main() -> None:
+    import argparse
+    from pathlib import Path
+
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--write", default=None, metavar="BOWLER_TOML",
+                    help="replace the nine [drivers.*] tables of this bowler file in place "
+                    "(default: print them)")
+    args = ap.parse_args()
+    h, t_rel = histories(args.write or "felton2014")
+    tabs = tables(h, t_rel)
+    if not args.write:
+        print("\n\n".join(tabs.values()))
+        return
+    path = Path(args.write)
+    text = path.read_text()
+    for j, tab in tabs.items():
+        head = f"[drivers.{j}]\n"
+        a = text.index(head)
+        b = text.index("\n\n", a)
+        text = text[:a] + tab + text[b:]
+    path.write_text(text)
 
 
 if __name__ == "__main__":

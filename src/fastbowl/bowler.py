@@ -41,7 +41,7 @@ _SEG = {"mass", "length", "com", "inertia", "source", "stand_in", "reasoning"}
 _FOOT = _SEG | {"mtp_heel", "triangle_angle", "com_along_heel", "com_normal"}
 _WOB = {"mass", "com", "inertia", "stiffness", "damping", "source", "length", "stand_in", "reasoning"}
 _CONTACT = {"natural_length", "vertical_stiffness", "vertical_damping", "horizontal_stiffness",
-            "horizontal_damping", "source", "stand_in", "reasoning"}
+            "horizontal_damping", "source", "stand_in", "reasoning", "thesis_value"}
 _BALL = {"mass", "distance_from_wrist", "stiffness", "damping", "source", "stand_in", "reasoning"}
 _TF = {"a0", "a", "b", "omega", "rmse", "r2", "source", "stand_in", "reasoning", "n_samples", "trials",
        "calibrated_release_value", "calibration"}

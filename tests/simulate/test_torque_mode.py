@@ -1,12 +1,13 @@
 """The torque-driven bowler (issue "The torque-driven bowler"): wiring, bad input, and the thesis's
-matched trial (not yet reproduced: an expected failure that says by how much)."""
+matched trial."""
 
+import copy
 import math
 
 import numpy as np
 import pytest
 
-from fastbowl.bowler import load_bowler
+from fastbowl.bowler import Bowler, load_bowler
 from fastbowl.cli import main
 from fastbowl.simulate import simulate
 
@@ -83,9 +84,37 @@ def test_matched_trial_reproduces_the_recorded_delivery(matched):
     assert 0.08 < s["release_time_s"] < 0.16
 
 
-@pytest.mark.xfail(strict=True, reason="the front ankle plantarflexes ~12 deg beyond the Table 8.2 "
-                   "bound (150 deg) at impact: the front heel starts 5.5 cm inside its contact spring "
-                   "with the thesis's initial angles and natural lengths (README, docs/simulator.md)")
 def test_matched_trial_incurs_no_penalties(matched):
     """Thesis section 8.4: none of the penalties was incurred by the matched simulation."""
     assert not matched.summary["penalties_incurred"], matched.summary["penalties"]
+
+
+def test_front_foot_contact_starts_at_first_contact(matched):
+    """The thesis's FFC is the first frame with the ground reaction force above 25 N (section
+    5.5.1): the built-in bowler's initial state (Appendix 9/11) with its contact natural lengths
+    (the heel read as its FFC height, bowler file [contact.front.heel]) carries less than that at
+    t = 0. With the printed heel value 0.062 m it would carry ~2.7 kN."""
+    grf0 = matched.grf["front_total"][0]
+    assert matched.time[0] == 0.0
+    assert 0.0 <= grf0[1] < 25.0, grf0
+
+
+def test_locked_front_mtp_is_the_stiff_spring_limit(matched):
+    """The built-in bowler holds the front MTP at its initial angle (front_mtp_model = "locked",
+    the limit of the thesis's 95868 Nm/rad spring that 'prevented the angle of the MTP joint from
+    changing', section 6.3.2). The spring itself must give the same delivery: tolerances 100x
+    below the matching tolerances of the issue (ball 0.03 %, COM velocity 3 mm/s, net impulse
+    0.15 %, release 0.1 ms); measured 2e-5, 8e-4 m/s, 4e-4, 3e-6 s."""
+    b = load_bowler("felton2014")
+    data = copy.deepcopy(b.data)
+    data["torque"]["passive"]["front_mtp_model"] = "spring"
+    spring = simulate(Bowler(data=data, path="spring", name="spring"), "torque")
+    s, m = spring.summary, matched.summary
+    assert s["status"] == "ok" and s["released"]
+    assert s["ball_release_speed_mps"] == pytest.approx(m["ball_release_speed_mps"], rel=3e-4)
+    assert np.allclose(s["com_velocity_release_mps"], m["com_velocity_release_mps"], atol=3e-3)
+    assert np.allclose(s["net_impulse_Ns"], m["net_impulse_Ns"], rtol=1.5e-3)
+    assert s["release_time_s"] == pytest.approx(m["release_time_s"], abs=1e-4)
+    # the spring lets the MTP move; locked, it stays at the initial angle exactly
+    assert np.ptp(matched.joint_angles["front_mtp"]) == 0.0
+    assert 0.0 < np.ptp(spring.joint_angles["front_mtp"]) < np.radians(0.5)

@@ -152,6 +152,23 @@ def _driver_spline(name: str, tab: dict, src: str) -> PPoly:
     return PPoly(c, x)
 
 
+def front_mtp_locked(bowler: Bowler) -> bool:
+    """``[torque.passive] front_mtp_model = "locked"``: the front MTP is held at its initial
+    angle (the limit of its stiff spring, which the thesis used to keep the angle from changing,
+    section 6.3.2); "spring" (default) integrates the 95868 Nm/rad spring on the toe."""
+    v = bowler.get("torque", {}).get("passive", {}).get("front_mtp_model", "spring")
+    if v not in ("spring", "locked"):
+        raise InputError(bowler.path, "torque.passive.front_mtp_model",
+                         f'must be "spring" or "locked", got {v!r}')
+    return v == "locked"
+
+
+def _locked_mtp_driver(bowler: Bowler) -> dict:
+    q21 = float(bowler["initial"].get("joints", {}).get("front_mtp", {}).get("angle", 0.0))
+    a = math.pi + q21  # anatomical AABF = pi + q21 (conventions.md section 5)
+    return {"time": [0.0, float(bowler["release"]["max_time"])], "angle": [a, a]}
+
+
 def build_model(bowler: Bowler, mode: str = "torque") -> Model:
     """Build the kernel tables; ``mode`` only decides which drivers are loaded (angle: all given)."""
     src = bowler.path
@@ -276,6 +293,10 @@ def build_model(bowler: Bowler, mode: str = "torque") -> Model:
     if mode == "torque":
         names = [n for n in JOINTS if n in drivers and
                  (n in DRIVEN_IN_TORQUE_MODE or drivers[n].get("used_in") == "angle and torque")]
+        if front_mtp_locked(bowler) and "front_mtp" not in names:
+            drivers = dict(drivers)
+            drivers["front_mtp"] = _locked_mtp_driver(bowler)
+            names = [n for n in JOINTS if n == "front_mtp" or n in names]
     elif mode == "angle":
         missing = [n for n in JOINTS if n not in drivers]
         if missing:
