@@ -11,9 +11,10 @@ torque-driven joint's anatomical angle sampled every 0.5 ms over the impact (0-1
     python tools/standin_angle_histories.py > /tmp/drivers.toml
     python tools/standin_angle_histories.py --write src/fastbowl/bowlers/felton2014.toml
 
-Driven by these histories the angle-driven model follows the torque-driven run only roughly
-(README, "matched trial"): its initial joint velocities are the splines' end derivatives, and the
-run is sensitive to the contact velocities at the impact.
+Each spline starts with the run's initial joint velocity and acceleration (start_velocity,
+start_acceleration): the delivery is sensitive to the contact velocities at the impact, and the
+not-a-knot end derivatives were up to 0.8 % off (front knee), which moved the angle-driven ball
+speed by 1.8 m/s.
 """
 
 from __future__ import annotations
@@ -39,32 +40,46 @@ def histories(bowler="felton2014"):
     knots = early + [i * DT for i in range(n_knots) if i * DT >= T_IMPACT - 1e-12]
     if t_rel - knots[-1] > 1e-6:
         knots.append(t_rel)
+    # the run's initial joint velocities and accelerations: a cubic through its first 50 us
+    # (1 us samples); the splines start with them, so the angle-driven model starts as this run
+    start = simulate(bowler, "torque", output_dt=1e-6, t_max=5e-5, release=False)
     out = {}
-    for j in TORQUE_DRIVEN:
-        a = np.unwrap(r.joint_angles[j])
+    series = {j: (r.joint_angles[j], start.joint_angles[j]) for j in TORQUE_DRIVEN}
+    series["reference_trunk"] = (r.joint_angles["trunk"], start.joint_angles["trunk"])
+    for j, (full, first) in series.items():
+        a = np.unwrap(full)
         vals = np.interp(knots, r.time, a)
+        _, c2, c1, _ = np.polyfit(start.time, np.unwrap(first), 3)
         # hold after release: two more knots at the release value keep the spline flat there
         t = knots + [knots[-1] + 0.05, 0.3]
         v = list(vals) + [vals[-1], vals[-1]]
-        out[j] = (t, v)
+        out[j] = (t, v, float(c1), float(2.0 * c2))
     return out, t_rel
 
 
 def tables(h: dict, t_rel: float) -> dict[str, str]:
     out = {}
-    for j, (t, v) in h.items():
-        out[j] = "\n".join([
-            f"[drivers.{j}]",
-            f"time = [{', '.join(f'{x:.4f}' for x in t)}]",
-            f"angle = [{', '.join(f'{x:.6f}' for x in v)}]",
-            'used_in = "angle"',
+    for j, (t, v, v0, a0) in h.items():
+        ref = j == "reference_trunk"
+        lines = [f"[{j}]" if ref else f"[drivers.{j}]",
+                 f"time = [{', '.join(f'{x:.4f}' for x in t)}]",
+                 f"angle = [{', '.join(f'{x:.7f}' for x in v)}]",
+                 f"start_velocity = {v0:.7g}",
+                 f"start_acceleration = {a0:.7g}"]
+        if not ref:
+            lines.append('used_in = "angle"')
+        lines += [
             'source = "stand-in: tools/standin_angle_histories.py (the torque-driven matched run of this '
-            'bowler, sampled every 0.5 ms over the impact (0-15 ms) and every 5 ms to its release, then held)"',
+            'bowler, sampled every 0.5 ms over the impact (0-15 ms) and every 5 ms to its release, then '
+            'held)"',
             "stand_in = true",
-            'reasoning = "no recorded history is printed in the thesis; the torque-driven matched trial '
-            'reproduced the recorded angles to 1.8 deg RMS (Table 8.4), so its kinematics stand in for the '
-            f'record (release at {t_rel:.4f} s)"',
-        ])
+            ('reasoning = "the trunk angle of the same run: the hip and shoulder drivers act on their '
+             'joint coordinates along it, as the torque generators do (docs/bowler-format.md)"') if ref
+            else ('reasoning = "no recorded history is printed in the thesis; the torque-driven matched '
+                  'trial reproduced the recorded angles to 1.8 deg RMS (Table 8.4), so its kinematics '
+                  f'stand in for the record (release at {t_rel:.4f} s)"'),
+        ]
+        out[j] = "\n".join(lines)
     return out
 
 
@@ -86,7 +101,12 @@ def main() -> None:
     path = Path(args.write)
     text = path.read_text()
     for j, tab in tabs.items():
-        head = f"[drivers.{j}]\n"
+        head = f"[{j}]\n" if j == "reference_trunk" else f"[drivers.{j}]\n"
+        if head not in text:  # first time: after the last driver
+            last = text.rindex("[drivers.")
+            end = text.index("\n\n", last)
+            text = text[:end] + "\n\n" + tab + text[end:]
+            continue
         a = text.index(head)
         b = text.index("\n\n", a)
         text = text[:a] + tab + text[b:]

@@ -45,11 +45,13 @@ _CONTACT = {"natural_length", "vertical_stiffness", "vertical_damping", "horizon
 _BALL = {"mass", "distance_from_wrist", "stiffness", "damping", "source", "stand_in", "reasoning"}
 _TF = {"a0", "a", "b", "omega", "rmse", "r2", "source", "stand_in", "reasoning", "n_samples", "trials",
        "calibrated_release_value", "calibration"}
-_DRV = {"time", "angle", "used_in", "source", "stand_in", "reasoning"}
+_DRV = {"time", "angle", "start_velocity", "start_acceleration", "used_in", "source", "stand_in",
+        "reasoning"}
 _INIT = {"front_toe", "com_velocity", "trunk_angle", "trunk_angular_velocity", "source", "joints"}
 _INIT_J = {"angle", "velocity", "source"}
 _REL = {"shoulder_angle", "max_time", "source", "stand_in", "reasoning"}
 _TOP = {"meta", "gravity", "segments", "wobbling", "contact", "ball", "trunk_functions", "drivers",
+        "reference_trunk",
         "initial", "release", "torque"}
 
 
@@ -227,14 +229,24 @@ def validate(data: dict, src: str) -> None:
     for name in DRIVEN_IN_TORQUE_MODE:
         if name not in drv:
             raise InputError(src, f"drivers.{name}", "missing table (angle-driven in both modes)")
-    for name, t in drv.items():
-        w = f"drivers.{name}"
-        _unknown(t, _DRV, src, w)
+    tables = list(drv.items())
+    if "reference_trunk" in data:
+        tables.append(("reference_trunk", _table(data, "reference_trunk", src)))
+    for name, t in tables:
+        w = name if name == "reference_trunk" else f"drivers.{name}"
+        _unknown(t, _DRV - {"used_in"} if name == "reference_trunk" else _DRV, src, w)
         tt = t.get("time")
         if not isinstance(tt, list) or len(tt) < 2:
             raise InputError(src, f"{w}.time", "must be a list of at least 2 times")
         times = _vector(t, "time", len(tt), src, w)
         _vector(t, "angle", len(tt), src, w)
+        for k in ("start_velocity", "start_acceleration"):
+            if k in t:
+                _num(t, k, src, w)
+        if ("start_acceleration" in t) != ("start_velocity" in t):
+            raise InputError(src, w, "start_velocity and start_acceleration go together")
+        if "start_velocity" in t and len(tt) < 6:
+            raise InputError(src, f"{w}.time", "a start_velocity needs at least 6 knots (quintic)")
         if any(b <= a for a, b in zip(times, times[1:])):
             raise InputError(src, f"{w}.time", "must be strictly increasing")
         if t.get("used_in", "angle and torque") not in ("angle", "angle and torque"):

@@ -28,18 +28,22 @@ def test_simulate_driven_by_processed_trial_reproduces_the_delivery(tmp_path, ca
     # simulation's release lies inside that window (its start: the ball-wrist distance last within
     # 5 mm of the held value; its end: the recorded release, distance grown by 2 cm), within a frame
     w0 = p["instants"]["release_window_start_time_s"]
-    assert b["release_time_s"] == pytest.approx(w0, abs=1e-6)
+    # the bowling shoulder is driven along the recorded trunk angle ([reference_trunk]), so its
+    # simulated anatomical angle reaches the recorded release angle when the simulated trunk's
+    # shoulder function does: within a frame (measured 58 us early)
+    assert b["release_time_s"] == pytest.approx(w0, abs=1 / 300)
     assert w0 - 1 / 300 <= a["release_time_s"] <= p["instants"]["release_time_s"] + 1 / 300
-    # same delivery up to that instant: COM velocity within 0.3 m/s per component (the matching
-    # tolerance of the issue) at the re-simulation's release. The re-simulation starts from
-    # measured initial conditions and filtered 300 Hz angles, which smooth the impact transient
-    # (front ankle ~5 deg off in the first frames) to which the delivery is sensitive
-    # (docs/simulator.md, known limits): measured -0.10 m/s horizontally, +0.21 m/s vertically.
-    # The first simulation's COM velocity is read from its time series.
+    # same delivery up to that instant: COM velocity within 0.05 m/s per component (a sixth of
+    # the issue's matching tolerance) at the re-simulation's release. The re-simulation starts
+    # from measured initial conditions and filtered 300 Hz angles; with the hips and shoulders
+    # driven along the recorded trunk angle it follows the first simulation closely: measured
+    # -0.005 m/s horizontally, +0.002 m/s vertically (driven along the simulated trunk, as before
+    # [reference_trunk], -0.36 and +0.2 m/s). The first simulation's COM velocity is read from its
+    # time series.
     pts = np.genfromtxt(orig / "points.csv", delimiter=",", names=True)
     for k, axis in enumerate(("com_vx", "com_vy")):
         v_a = np.interp(b["release_time_s"], pts["time"], pts[axis])
-        assert b["com_velocity_release_mps"][k] == pytest.approx(v_a, abs=0.3)
+        assert b["com_velocity_release_mps"][k] == pytest.approx(v_a, abs=0.05)
 
 
 def test_performance_needs_angle_mode(tmp_path, capsys):

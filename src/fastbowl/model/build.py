@@ -132,16 +132,19 @@ def _lengths(b: Bowler) -> dict[str, float]:
     return {k: float(x) for k, x in v.items()}
 
 
-def _driver_spline(name: str, tab: dict, src: str) -> PPoly:
-    t = np.asarray(tab["time"], dtype=float)
-    a = np.asarray(tab["angle"], dtype=float)
-    sign_a, const, _ = ANATOMICAL_TO_Q[name]
-    q = sign_a * a + const
+def _spline(t: np.ndarray, q: np.ndarray, start: tuple[float, float] | None, src: str,
+            where: str) -> PPoly:
+    """Quintic (cubic, linear for few knots) interpolating spline as a quintic-form PPoly over the
+    data range. ``start`` (q', q'' at t[0]) clamps the start; the end then has zero third and
+    fourth derivatives (otherwise not-a-knot at both ends)."""
     k = 5 if len(t) >= 6 else (3 if len(t) >= 4 else 1)
+    bc = None
+    if start is not None and k == 5:
+        bc = ([(1, start[0]), (2, start[1])], [(3, 0.0), (4, 0.0)])
     try:
-        spl = make_interp_spline(t, q, k=k)
+        spl = make_interp_spline(t, q, k=k, bc_type=bc)
     except ValueError as exc:
-        raise InputError(src, f"drivers.{name}", f"cannot fit a spline: {exc}") from None
+        raise InputError(src, where, f"cannot fit a spline: {exc}") from None
     pp = PPoly.from_spline(spl)
     # keep only the pieces of non-zero length inside the data range (B-spline end knots repeat)
     keep = (pp.x[:-1] >= t[0] - 1e-12) & (pp.x[:-1] < t[-1] - 1e-12) & (np.diff(pp.x) > 0)
@@ -150,6 +153,58 @@ def _driver_spline(name: str, tab: dict, src: str) -> PPoly:
     if c.shape[0] < 6:  # pad lower-degree splines to quintic form
         c = np.vstack([np.zeros((6 - c.shape[0], c.shape[1])), c])
     return PPoly(c, x)
+
+
+def _start(tab: dict, scale: float = 1.0) -> tuple[float, float] | None:
+    if "start_velocity" not in tab:
+        return None
+    return scale * float(tab["start_velocity"]), scale * float(tab["start_acceleration"])
+
+
+def _driver_spline(name: str, tab: dict, src: str, trunk_ref=None) -> PPoly:
+    """The driver's spline of its joint coordinate minus the trunk-function part (which the
+    kernel adds at the simulated trunk angle), or -- ``trunk_ref`` given, for a joint whose
+    anatomical angle involves a trunk function -- of the joint coordinate itself along the
+    reference trunk angle (the function evaluated at the recorded trunk angle)."""
+    t = np.asarray(tab["time"], dtype=float)
+    a = np.asarray(tab["angle"], dtype=float)
+    sign_a, const, fs = ANATOMICAL_TO_Q[name]
+    q = sign_a * a + const
+    start = _start(tab, sign_a)
+    if fs is not None and trunk_ref is not None:
+        fi, fsign = L.FI[fs[0]], fs[1]
+        q3 = trunk_ref(t)
+        fv = np.array([trunk_ref.functions(x)[0][fi] for x in q3])
+        q = q + fsign * fv
+        if start is not None:
+            q30, q3d, q3dd = trunk_ref(t[0]), trunk_ref(t[0], 1), trunk_ref(t[0], 2)
+            _, fd, fdd = trunk_ref.functions(q30)
+            start = (start[0] + fsign * fd[fi] * q3d,
+                     start[1] + fsign * (fdd[fi] * q3d * q3d + fd[fi] * q3dd))
+    return _spline(t, q, start, src, f"drivers.{name}")
+
+
+class _TrunkReference:
+    """The recorded trunk angle (``[reference_trunk]``) as a spline, and the trunk functions."""
+
+    def __init__(self, tab: dict, src: str, f_arrays):
+        from fastbowl.simulate.kernel import _trunk_functions
+
+        t = np.asarray(tab["time"], dtype=float)
+        self._pp = _spline(t, np.asarray(tab["angle"], dtype=float), _start(tab), src,
+                           "reference_trunk")
+        self._t = (t[0], t[-1])
+        self._f = f_arrays
+        self._eval = _trunk_functions
+
+    def __call__(self, t, nu: int = 0):
+        return self._pp(np.clip(t, *self._t), nu)
+
+    def functions(self, q3: float):
+        n = self._f[0].shape[0]
+        fv, fd, fdd = np.zeros(n), np.zeros(n), np.zeros(n)
+        self._eval(*self._f, float(q3), fv, fd, fdd)
+        return fv, fd, fdd
 
 
 def front_mtp_locked(bowler: Bowler) -> bool:
@@ -306,7 +361,14 @@ def build_model(bowler: Bowler, mode: str = "torque") -> Model:
         names = list(JOINTS)
     else:
         raise InputError(None, "mode", f"unknown mode {mode!r} (angle or torque)")
-    splines = {n: _driver_spline(n, drivers[n], src) for n in names}
+    # a recorded trunk angle: the hips' and shoulders' drivers act on their joint coordinates
+    # along it (the motor between the segments the torque generators act on), see
+    # docs/bowler-format.md [reference_trunk]
+    trunk_ref = None
+    if "reference_trunk" in bowler.data:
+        trunk_ref = _TrunkReference(bowler["reference_trunk"], src,
+                                    (f_a0, f_a, f_b, f_omega, f_offset))
+    splines = {n: _driver_spline(n, drivers[n], src, trunk_ref) for n in names}
     MAXK = max([len(p.x) for p in splines.values()] + [2])
     drv_x = np.zeros((13, MAXK))
     drv_c = np.zeros((13, 6, MAXK))
@@ -320,7 +382,7 @@ def build_model(bowler: Bowler, mode: str = "torque") -> Model:
         drv_c[j, :, : m - 1] = pp.c
         drv_n[j] = m
         fs = ANATOMICAL_TO_Q[n][2]
-        if fs is not None:
+        if fs is not None and trunk_ref is None:
             drv_func[j] = L.FI[fs[0]]
             drv_fsign[j] = fs[1]
 

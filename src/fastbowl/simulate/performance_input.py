@@ -2,7 +2,8 @@
 
 The thesis's angle-driven model (section 4.5, chapter 7) was driven by the joint-angle time
 histories of the performance and started from its initial conditions. This builds that bowler:
-every joint's driver from the folder's smoothed anatomical angles (rows from FFC on), the
+every joint's driver from the folder's smoothed anatomical angles (rows from FFC on), its
+recorded trunk angle as the reference along which the hips and shoulders are driven, the
 initial conditions from its ``initial`` table, and the release angle from the recorded bowling
 shoulder angle at the start of the release window (section 7.2.2.2), so release happens there. The trunk
 functions stay the bowler's (fit your own with `fastbowl fourier`).
@@ -39,6 +40,15 @@ def bowler_with_performance(bowler: Bowler, folder: str) -> Bowler:
             "used_in": drivers.get(j, {}).get("used_in", "angle"),
             "source": f"performance folder {folder} (angles.csv, smoothed)",
         }
+    # the recorded trunk angle: the hips' and shoulders' drivers follow their joint coordinates
+    # along it (as the thesis's model coordinates), not the simulated trunk
+    if "trunk" not in ang:
+        raise InputError(folder, "angles.csv:trunk", "missing column")
+    data["reference_trunk"] = {
+        "time": [float(x) for x in t[keep]],
+        "angle": [float(x) for x in np.asarray(ang["trunk"], float)[keep]],
+        "source": f"performance folder {folder} (angles.csv trunk, smoothed)",
+    }
     ini = info.get("initial")
     if not isinstance(ini, dict):
         raise InputError(folder, "performance.json:initial", "missing table")
