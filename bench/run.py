@@ -46,15 +46,16 @@ def _rhs_us(n_calls: int, repeats: int):
         x0 = np.full(6, np.nan)
 
         @njit
-        def loop(kd, sim, w, y, x0, dy, n):
+        def loop(kd, sim, w, y, x0, dy, n, muscles):
             for _ in range(n):
-                I.rhs(kd, sim, w, 0.01, y, x0, True, dy)
+                I.rhs(kd, sim, w, 0.01, y, x0, True, dy, 0.0, muscles)
 
-        loop(ft, sim, w, y, x0, dy, 10)
+        muscles = I.muscles_arg(sim)
+        loop(ft, sim, w, y, x0, dy, 10, muscles)
         wall, cpu = [], []
         for _ in range(repeats):
             t0, c0 = time.perf_counter(), time.process_time()
-            loop(ft, sim, w, y, x0, dy, n_calls)
+            loop(ft, sim, w, y, x0, dy, n_calls, muscles)
             wall.append((time.perf_counter() - t0) / n_calls * 1e6)
             cpu.append((time.process_time() - c0) / n_calls * 1e6)
         out[mode] = (statistics.median(wall), statistics.median(cpu))

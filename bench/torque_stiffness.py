@@ -40,6 +40,13 @@ def main() -> None:
     from fastbowl.simulate.kernel import anatomical_angles, free_tables, new_work
     from fastbowl.simulate.tableaus import METHODS
 
+    from numba import njit
+
+    # the integrator's internal kernels are compiled without a Python entry point (JIT time):
+    # callable copies of them for this Python loop
+    step, initial_contact, contact_update, imex_first_stage = (
+        njit(f.py_func) for f in (I._step, I.initial_contact, I._contact_update, I._imex_first_stage))
+
     model = build_model(load_bowler("felton2014"), "torque")
     sim = api.make_config(model, "torque", None, True, False)
     w = new_work()
@@ -57,16 +64,17 @@ def main() -> None:
     inside = np.zeros(6, np.bool_)
     pen_prev, xprev = np.zeros(6), np.zeros(6)
     bounces = np.zeros(6, np.int64)
-    I.rhs(kd, sim, w, 0.0, y, x0, True, k[0])
-    I.initial_contact(kd, w, x0, inside, pen_prev, xprev)
-    I.rhs(kd, sim, w, 0.0, y, x0, True, k[0])
+    muscles = I.muscles_arg(sim)
+    I.rhs(kd, sim, w, 0.0, y, x0, True, k[0], 0.0, muscles)
+    initial_contact(kd, w, x0, inside, pen_prev, xprev)
+    I.rhs(kd, sim, w, 0.0, y, x0, True, k[0], 0.0, muscles)
     t, h, rtol, atol, T = 0.0, 1e-5, 1e-7, 1e-8, args.t_max
     log, states = [], []
     while t < T - 1e-14:
         last = t + h >= T
         if last:
             h = T - t
-        I._step(kd, sim, w, tab, t, y, h, k, x0, True, ytmp, ynew, err)
+        step(kd, sim, w, tab, t, y, h, k, x0, True, ytmp, ynew, err, muscles)
         sc = atol + rtol * np.maximum(np.abs(y), np.abs(ynew))
         r = err / sc
         en = math.sqrt(float((r * r).mean()))
@@ -80,12 +88,12 @@ def main() -> None:
         if tab.fsal:
             k[0] = k[s - 1]
         else:
-            I.rhs(kd, sim, w, t, y, x0, True, k[0])
-            I._imex_first_stage(sim, tab, k)
+            I.rhs(kd, sim, w, t, y, x0, True, k[0], 0.0, muscles)
+            imex_first_stage(sim, tab, k)
         states.append((t, y.copy()))
-        if I._contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces):
-            I.rhs(kd, sim, w, t, y, x0, True, k[0])
-            I._imex_first_stage(sim, tab, k)
+        if contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces):
+            I.rhs(kd, sim, w, t, y, x0, True, k[0], 0.0, muscles)
+            imex_first_stage(sim, tab, k)
         if not last:
             h = min(h * min(5.0, max(0.2, fac)), 1e-3)
     lt = np.array([r[0] for r in log])

@@ -127,7 +127,7 @@ def _compare(bowler, mode, seed, back_foot=False):
         fast = np.zeros_like(y)
         if n % 2:  # the Work left by other tables (the output's all-free evaluation) must not matter
             free_system(ft_all, w, x0, not ball_on, sim.contact_on)
-        assert I.rhs(ft, sim, w, t, y, x0, ball_on, fast)
+        assert I.rhs(ft, sim, w, t, y, x0, ball_on, fast, 0.0, I.muscles_arg(sim))
         contact_loaded |= np.abs(w.grf[:, 1]) > 0
         # all coordinates free: the full M and F
         free_system(ft_all, w, x0, ball_on, sim.contact_on)

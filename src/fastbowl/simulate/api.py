@@ -102,11 +102,13 @@ def initial_state(model: Model, sim: I.SimConfig, w) -> np.ndarray:
     y[nf + 1] = vy - vcom[1]
     if sim.muscles_on:
         from fastbowl.muscles.model import initial_cc_angles
-        from fastbowl.simulate.kernel import anatomical_angles_py
 
-        ang, angvel = anatomical_angles_py(model, sim, w, 0.0, y)
+        # the right-hand side leaves the anatomical angles and rates at the state in w.ang,
+        # w.angvel (its torque generators read them; the CC angles, still 0 here, do not enter
+        # them): the integration's compiled code, no separate kernel to compile
+        _sample(_Observer(model, sim), sim, w, 0.0, y, np.full(6, np.nan), True)
         c0 = 2 * nf + I.N_IMPULSE
-        y[c0:c0 + 12] = initial_cc_angles(ang, angvel, sim.gen, sim.act)
+        y[c0:c0 + 12] = initial_cc_angles(w.ang.copy(), w.angvel.copy(), sim.gen, sim.act)
     return y
 
 
@@ -215,9 +217,11 @@ def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float 
     h0 = 1e-5 if tab.adaptive else hmax
     t0 = time.perf_counter()
     obs = _Observer(model, sim)
-    status, t_end, n_out, n_rhs, n_steps, n_rej, t_rel, y_rel, bounces = I.integrate(
+    k, v, c, inside, bounces = I.integrate_scratch(tab, ny)
+    status, t_end, n_out, n_rhs, n_steps, n_rej, t_rel = I.integrate(
         obs.ft, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
-        max_steps, after_release_s)
+        max_steps, after_release_s, k, v, c, inside, bounces, obs.muscles)
+    y_rel = v[7].copy()
     wall = time.perf_counter() - t0
     info = dict(status=int(status), t_end=float(t_end), n_rhs=int(n_rhs), n_steps=int(n_steps),
                 n_rejected=int(n_rej), t_release=None if math.isnan(t_rel) else float(t_rel),
@@ -238,6 +242,7 @@ class _Observer:
         self.ft = free_tables(model.kd, sim.free, sim.driven)
         self.ft_all = free_tables(model.kd, np.arange(NQ), np.zeros(0, np.int64))
         self.sim = sim
+        self.muscles = I.muscles_arg(sim)
         self.dydt = np.zeros(I.n_states(sim))
 
 
@@ -246,7 +251,7 @@ def _sample(obs, sim, w, t, y, x0, ball_on):
     (kinematics at the state, contact forces, joint torques)."""
     y = np.ascontiguousarray(y, dtype=float)
     x0 = np.ascontiguousarray(x0, dtype=float)
-    I.rhs(obs.ft, obs.sim, w, float(t), y, x0, bool(ball_on), obs.dydt)
+    I.rhs(obs.ft, obs.sim, w, float(t), y, x0, bool(ball_on), obs.dydt, 0.0, obs.muscles)
     nf = sim.free.shape[0]
     udot = w.adrv.copy()
     udot[sim.free] = obs.dydt[nf:2 * nf]

@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 
 from fastbowl.model import layout as L
-from fastbowl.muscles.model import joint_torques, joint_torques_joint_a, joint_torques_stage
+from fastbowl.muscles.model import joint_torques_stage
 from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, envelope_cholesky_solve,
                                       fill_driven, free_system, trunk_functions)
 
@@ -110,29 +110,50 @@ def set_state(kd, sim, w, t, y):
     fill_driven(kd, t, sim.driven, sim.driven.shape[0], w)
 
 
-@njit(cache=True)
-def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg=0.0):
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def muscle_torques(sim, w, t, y, hg):
+    """Torque generators and passive torques (fastbowl.muscles) added to w.tau[0:9]; their
+    d(theta_CC)/dt into w.dcc.
+
+    One kernel for every case: joint_torques_stage with hg = 0 is joint_torques (CC-velocity
+    differential activation) or joint_torques_joint_a (joint velocity), so only it is compiled.
+    """
+    c0 = 2 * sim.free.shape[0] + N_IMPULSE
+    anatomical_angles(w)
+    joint_torques_stage(t, w.ang, w.angvel, y[c0:c0 + 12], sim.gen, sim.act, sim.pas,
+                        w.tau9, w.dcc, hg, not sim.cc_activation)
+    for j in range(9):
+        w.tau[j] += w.tau9[j]
+
+
+def muscles_arg(sim: SimConfig):
+    """The ``muscles`` argument of rhs, _step and integrate for this configuration: None without
+    torque generators, else True.
+
+    It selects code at compile time: numba prunes ``if muscles is not None`` before typing when
+    the argument is None, so an angle-mode run never compiles the muscle code (~5 s of JIT, and
+    a smaller rhs, _step and integrate). Each value gets its own compiled integrate. (A compiled
+    function passed as the argument would select as well, but numba's cache never matches such
+    a signature in a new process: it recompiled every run.)
+    """
+    return True if sim.muscles_on else None
+
+
+@njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
+def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg, muscles):
     """dy/dt; returns False if the mass matrix could not be factorised.
 
-    hg > 0 (IMEX stages, see _step): y's CC angles hold the stage's explicit part r and are
-    replaced by the implicit stage values r - hg omega_CC (muscles.model.joint_torques_stage).
+    ``muscles``: muscles_arg(sim). hg > 0 (IMEX stages, see _step): y's CC angles hold the
+    stage's explicit part r and are replaced by the implicit stage values r - hg omega_CC
+    (muscles.model.joint_torques_stage); hg = 0.0 elsewhere. hg has no default on purpose: an
+    omitted argument is a different type, and rhs would be compiled twice.
     """
     nf = sim.free.shape[0]
     set_state(kd, sim, w, t, y)
     _torques(sim, t, w.tau)
-    if sim.muscles_on:
-        c0 = 2 * nf + N_IMPULSE
-        anatomical_angles(w)
-        if hg > 0.0:
-            joint_torques_stage(t, w.ang, w.angvel, y[c0:c0 + 12], sim.gen, sim.act, sim.pas,
-                                w.tau9, w.dcc, hg, not sim.cc_activation)
-        elif sim.cc_activation:
-            joint_torques(t, w.ang, w.angvel, y[c0:c0 + 12], sim.gen, sim.act, sim.pas, w.tau9, w.dcc)
-        else:
-            joint_torques_joint_a(t, w.ang, w.angvel, y[c0:c0 + 12], sim.gen, sim.act, sim.pas,
-                                  w.tau9, w.dcc)
-        for j in range(9):
-            w.tau[j] += w.tau9[j]
+    if muscles is not None:  # pruned before typing when None
+        if sim.muscles_on:
+            muscle_torques(sim, w, t, y, hg)
     free_system(kd, w, x0, ball_on, sim.contact_on)
     ok = envelope_cholesky_solve(w.Mr, w.Fr, kd.env, nf, w.x, w.G)
     cs = kd.col_of_state
@@ -161,14 +182,14 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg=0.0):
     return ok
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def release_g(kd, sim, w, t, y):
     """Anatomical bowling-shoulder angle (AHSE = pi + ASE + q29) minus the release angle."""
     set_state(kd, sim, w, t, y)
     return math.pi + w.fv[F_ASE] + w.q[Q_BOWLING_SHOULDER] - sim.release_angle
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _hermite(t0, y0, f0, t1, y1, f1, t, out):
     h = t1 - t0
     s = (t - t0) / h
@@ -180,7 +201,7 @@ def _hermite(t0, y0, f0, t1, y1, f1, t, out):
         out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def initial_contact(kd, w, x0, inside, pen_prev, xprev):
     """Contact state at the first state (kinematics in w): a point already below its natural
     length is in contact, touched down where it is."""
@@ -193,7 +214,7 @@ def initial_contact(kd, w, x0, inside, pen_prev, xprev):
             x0[i] = xprev[i]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces):
     """After an accepted step (kinematics at the new state in w): touchdown/take-off bookkeeping.
 
@@ -229,7 +250,7 @@ def _put_x0(out_x0, i, x0):
         out_x0[i, j] = x0[j]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _err_norm(y, ynew, err, rtol, atol):
     s = 0.0
     n = y.shape[0]
@@ -240,8 +261,8 @@ def _err_norm(y, ynew, err, rtol, atol):
     return math.sqrt(s / n)
 
 
-@njit(cache=True)
-def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err):
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles):
     """One Runge-Kutta step from (t, y) with stage 0 already in k[0]. Returns False on a failed
     solve.
 
@@ -274,7 +295,7 @@ def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err):
                     acc += tab.ai[st, j] * k[j, i]
                 ytmp[i] = y[i] + h * acc
             hg = h * tab.ai[st, st]
-        ok = rhs(kd, sim, w, t + tab.c[st] * h, ytmp, x0, ball_on, k[st], hg) and ok
+        ok = rhs(kd, sim, w, t + tab.c[st] * h, ytmp, x0, ball_on, k[st], hg, muscles) and ok
     for i in range(n):
         acc = 0.0
         ea = 0.0
@@ -286,7 +307,7 @@ def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err):
     return ok
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _imex_first_stage(sim, tab, k):
     """IMEX pair, after k[0] was evaluated at the new state: its CC-angle slopes become the last
     implicit stage's (stiffly accurate ESDIRK: that stage IS the new CC state), not the fresh
@@ -302,31 +323,43 @@ def _imex_first_stage(sim, tab, k):
             k[0, i] = k[s - 1, i]
 
 
-@njit(cache=True)
+def integrate_scratch(tab: Tableau, n: int):
+    """The scratch arrays integrate() works in (zeros): k [stages, n] (the stages' slopes),
+    v [8, n] (y, ynew, ytmp, err, yint, fprev, yprev and the state at release, y_rel),
+    c [3, 6] (x0, pen_prev, xprev), inside [6] (bool) and bounces [6] (int64)."""
+    return (np.zeros((tab.b.shape[0], n)), np.zeros((8, n)), np.zeros((3, 6)),
+            np.zeros(6, np.bool_), np.zeros(6, np.int64))
+
+
+@njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
 def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
-              max_steps, after_release):
+              max_steps, after_release, k, v, c, inside, bounces, muscles):
     """Integrate from t = 0 until release (+ ``after_release`` s of free ball flight) or t_max.
 
     Outputs are sampled at the times in out_t (cubic Hermite between steps); out_y, out_x0,
-    out_ball receive the state, touchdown positions and hand-ball spring flag there. Returns
-    (status, t_end, n_out, n_rhs, n_steps, n_rejected, t_release, y_release, bounces).
+    out_ball receive the state, touchdown positions and hand-ball spring flag there. k, v, c,
+    inside, bounces: integrate_scratch(tab, y0.shape[0]). Returns (status, t_end, n_out, n_rhs,
+    n_steps, n_rejected, t_release); the state at release is left in v[7] (NaN if none), the
+    number of take-offs of each contact point in bounces.
     """
     n = y0.shape[0]
     s = tab.b.shape[0]
-    k = np.zeros((s, n))
-    y = y0.copy()
-    ynew = np.zeros(n)
-    ytmp = np.zeros(n)
-    err = np.zeros(n)
-    yint = np.zeros(n)
-    fprev = np.zeros(n)
-    yprev = np.zeros(n)
-    y_rel = np.full(n, np.nan)
-    x0 = np.full(6, np.nan)
-    inside = np.zeros(6, np.bool_)
-    pen_prev = np.zeros(6)
-    xprev = np.zeros(6)
-    bounces = np.zeros(6, np.int64)
+    y = v[0]
+    ynew = v[1]
+    ytmp = v[2]
+    err = v[3]
+    yint = v[4]
+    fprev = v[5]
+    yprev = v[6]
+    y_rel = v[7]
+    for i in range(n):
+        y[i] = y0[i]
+        y_rel[i] = np.nan
+    x0 = c[0]
+    pen_prev = c[1]
+    xprev = c[2]
+    for i in range(6):
+        x0[i] = np.nan
     # a plain (non-literal) boolean: numba would otherwise compile rhs, _step and assemble twice,
     # once for Literal[bool](True) and once for bool
     ball_on = n > 0
@@ -341,13 +374,13 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
     n_out_max = out_t.shape[0]
 
     # initial contact state and first stage
-    ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0])
+    ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)
     n_rhs += 1
     initial_contact(kd, w, x0, inside, pen_prev, xprev)
-    ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0]) and ok
+    ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles) and ok
     n_rhs += 1
     if not ok:
-        return DIVERGED_SOLVE, t, n_out, n_rhs, n_steps, n_rej, t_rel, y_rel, bounces
+        return DIVERGED_SOLVE, t, n_out, n_rhs, n_steps, n_rej, t_rel
     while n_out < n_out_max and out_t[n_out] <= t + 1e-15:
         for i in range(n):
             out_y[n_out, i] = y[i]
@@ -369,7 +402,7 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
         if t + h >= t_stop:
             h = t_stop - t
             last = True
-        ok = _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err)
+        ok = _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles)
         n_rhs += s - 1
         finite = True
         for i in range(n):
@@ -403,7 +436,7 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
             for i in range(n):
                 k[0, i] = k[s - 1, i]
         else:
-            ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0])
+            ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)
             n_rhs += 1
             _imex_first_stage(sim, tab, k)
         released_now = False
@@ -426,7 +459,8 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
                 for i in range(n):
                     y[i] = yprev[i]
                     k[0, i] = fprev[i]
-                ok = _step(kd, sim, w, tab, t_old, y, t_ev - t_old, k, x0, ball_on, ytmp, ynew, err)
+                ok = _step(kd, sim, w, tab, t_old, y, t_ev - t_old, k, x0, ball_on, ytmp, ynew, err,
+                           muscles)
                 n_rhs += s - 1
                 t = t_ev
                 for i in range(n):
@@ -444,7 +478,7 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
         # from the FSAL last stage or the new first stage (release_g re-sets the same state);
         # only a located release moved the state since (k[0] is re-evaluated below then)
         if released_now:
-            rhs(kd, sim, w, t, y, x0, ball_on, k[0])
+            rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)
             n_rhs += 1
         changed = _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces)
         if released_now:
@@ -464,7 +498,7 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
             t_stop = min(t_max, t + after_release)
             changed = True
         if changed or released_now:
-            ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0])
+            ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)
             n_rhs += 1
             _imex_first_stage(sim, tab, k)
         if not ok:
@@ -481,4 +515,4 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
             h = min(h * fac, hmax)
         if released_now and after_release <= 0.0:
             break
-    return status, t, n_out, n_rhs, n_steps, n_rej, t_rel, y_rel, bounces
+    return status, t, n_out, n_rhs, n_steps, n_rej, t_rel

@@ -94,7 +94,7 @@ def trunk_functions(kd, q3, fv, fd, fdd):
     _trunk_functions(kd.f_a0, kd.f_a, kd.f_b, kd.f_omega, kd.f_offset, q3, fv, fd, fdd)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _trunk_functions(f_a0, f_a, f_b, f_omega, f_offset, q3, fv, fd, fdd):
     nh = f_a.shape[1]
     for i in range(f_a0.shape[0]):
@@ -173,7 +173,7 @@ def fill_driven(kd, t, driven, ndriven, w):
                  w.fv, w.fd, w.fdd, w.q, w.u, w.cdrv, w.adrv)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _fill_driven(drv_x, drv_c, drv_n, drv_func, drv_fsign, t, driven, ndriven, fv, fd, fdd, q, u,
                  cdrv, adrv):
     u3 = u[TRUNK]
@@ -555,20 +555,6 @@ def anatomical_angles(w):
     w.angvel[12] = -u[QGF]
 
 
-def anatomical_angles_py(model, sim, w, t, y):
-    """Anatomical angles and rates (muscles order) at a state, from Python."""
-    from fastbowl.simulate.integrator import set_state
-
-    set_state(model.kd, sim, w, t, y)
-    _anat_kernel(w)
-    return w.ang.copy(), w.angvel.copy()
-
-
-@njit(cache=True)
-def _anat_kernel(w):
-    anatomical_angles(w)
-
-
 # ---- the free-coordinate path -------------------------------------------------------------------
 #
 # The hot path of a simulation works in the free coordinates directly. With u_full = T u_free +
@@ -779,7 +765,7 @@ def _free_point_force(F, Jp, pt_i, r1, r2, p, fx, fy):
     F[r2] += fy
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, _nrt=False)
 def free_system(ft, w, x0, ball_on, contact_on):
     """Kinematics, M_r and F_r in the free coordinates (after set_state and the joint torques in
     w.tau): pos, vel, th, cth, sth, thd, grf into w; M_r (lower triangle, inside the envelope
@@ -1015,7 +1001,7 @@ def free_system(ft, w, x0, ball_on, contact_on):
             F[itr] += w.cdrv[J0 + j] * w.tau[j]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def envelope_cholesky_solve(A, b, env, n, x, dinv):
     """Solve A x = b, A SPD given by its lower triangle inside the row envelopes env (A[i, j] = 0
     for j < env[i]); the factor L overwrites that part of A (a Cholesky factor has no fill
