@@ -120,6 +120,7 @@ def main() -> None:
         "rhs_us": round(rhs["torque"][0], 2),
         "rhs_us_cpu": round(rhs["torque"][1], 2),
         "rhs_angle_mode_us": round(rhs["angle"][0], 2),
+        "rhs_angle_mode_us_cpu": round(rhs["angle"][1], 2),
         "simulate_angle_ms": round(a_wall, 2),
         "simulate_angle_ms_cpu": round(a_cpu, 2),
         "simulate_angle_rhs_evaluations": a_rhs,
