@@ -185,25 +185,27 @@ def _driver_spline(name: str, tab: dict, src: str, trunk_ref=None) -> PPoly:
 
 
 class _TrunkReference:
-    """The recorded trunk angle (``[reference_trunk]``) as a spline, and the trunk functions."""
+    """The recorded trunk angle (``[reference_trunk]``) as a spline, and the trunk functions
+    (value, d/dq3, d2/dq3^2 at one trunk angle: the Fourier series of kernel._trunk_functions,
+    evaluated here in numpy)."""
 
     def __init__(self, tab: dict, src: str, f_arrays):
-        from fastbowl.simulate.kernel import _trunk_functions
-
         t = np.asarray(tab["time"], dtype=float)
         self._pp = _spline(t, np.asarray(tab["angle"], dtype=float), _start(tab), src,
                            "reference_trunk")
         self._t = (t[0], t[-1])
-        self._f = f_arrays
-        self._eval = _trunk_functions
+        self._a0, self._a, self._b, self._w, self._off = f_arrays
 
     def __call__(self, t, nu: int = 0):
         return self._pp(np.clip(t, *self._t), nu)
 
     def functions(self, q3: float):
-        n = self._f[0].shape[0]
-        fv, fd, fdd = np.zeros(n), np.zeros(n), np.zeros(n)
-        self._eval(*self._f, float(q3), fv, fd, fdd)
+        n = np.arange(1, self._a.shape[1] + 1)
+        nw = n[None, :] * self._w[:, None]                  # [function, harmonic]
+        c, s = np.cos(nw * q3), np.sin(nw * q3)
+        fv = self._a0 + self._off + (self._a * c + self._b * s).sum(1)
+        fd = (nw * (self._b * c - self._a * s)).sum(1)
+        fdd = -(nw * nw * (self._a * c + self._b * s)).sum(1)
         return fv, fd, fdd
 
 
