@@ -29,8 +29,11 @@ def register(sub) -> None:
                    "Merson 4th order; ark436, implicit in the CC angles, when torque generators "
                    "are on: both measured best, docs/simulator.md), kutta_merson, dopri5, bs3, "
                    "rk4, ark324, ark436, ark548")
-    p.add_argument("--rtol", type=float, default=1e-7, help="relative error tolerance")
-    p.add_argument("--atol", type=float, default=1e-8, help="absolute error tolerance")
+    p.add_argument("--rtol", type=float, default=None, help="relative error tolerance (default "
+                   "1e-6, fastbowl.simulate.api.RTOL, chosen from measured errors, docs/simulator.md; "
+                   "the thesis's Kutta-Merson runs: 1e-7)")
+    p.add_argument("--atol", type=float, default=None, help="absolute error tolerance (default 1e-7, "
+                   "api.ATOL; thesis: 1e-8)")
     p.add_argument("--output-dt", type=float, default=1e-3, help="time between output samples (s)")
     p.add_argument("--after-release", type=float, default=0.0,
                    help="continue this long (s) after release with the ball in flight")
@@ -119,7 +122,8 @@ def run(args) -> int:
         from fastbowl.simulate.performance_input import bowler_with_performance
 
         bowler = bowler_with_performance(load_bowler(args.bowler), args.performance)
-    result = simulate(bowler, args.mode, method=args.method, rtol=args.rtol, atol=args.atol,
+    tol = {k: v for k, v in (("rtol", args.rtol), ("atol", args.atol)) if v is not None}
+    result = simulate(bowler, args.mode, method=args.method, **tol,
                       output_dt=args.output_dt, after_release_s=args.after_release, torques=torques,
                       activations=acts, allow_out_of_bounds=args.allow_out_of_bounds)
     with atomic_output_dir(args.out) as tmp:

@@ -175,8 +175,16 @@ def make_config(model: Model, mode: str, torques: np.ndarray | None, contact: bo
                        _cc_activation(model.bowler) if muscles else False)
 
 
-def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float = 1e-7,
-             atol: float = 1e-8, output_dt: float = 1e-3, after_release_s: float = 0.0,
+# Default error tolerances (docs/simulator.md, "Tolerance"): chosen from the errors measured against
+# rtol 1e-11 references on the built-in bowler's reference runs, not the thesis's Kutta-Merson
+# setting (rel 1e-7, abs 1e-8): at 1e-6 / 1e-7 the ball speed is within 1e-7 m/s (angle mode) and
+# 6e-5 m/s (torque mode), the net impulse within 7e-6 / 2e-3 N s, for 40 % fewer right-hand sides.
+RTOL = 1e-6
+ATOL = 1e-7
+
+
+def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float = RTOL,
+             atol: float = ATOL, output_dt: float = 1e-3, after_release_s: float = 0.0,
              t_max: float | None = None, torques: np.ndarray | None = None, contact: bool = True,
              release: bool = True, y0: np.ndarray | None = None, hmax: float = 1e-3,
              max_steps: int = 2_000_000, observe: bool = True, muscles: bool | None = None,
