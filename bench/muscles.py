@@ -1,5 +1,4 @@
-"""Benchmark of the muscle kernels: median ns per joint_torques call (warm) and per
-joint_torques_stage call (the IMEX stage solve, hg = 2e-5 s), printed as JSON.
+"""Benchmark of the muscle kernels: median ns per joint_torques call (warm), printed as JSON.
 
 Runs the call in a compiled loop over a set of states along a plausible front-foot-contact
 trajectory (the thesis bowler's generators and Appendix 11 activations), so the timing is the
@@ -18,8 +17,7 @@ import numpy as np
 from numba import njit
 
 from fastbowl.muscles.model import (
-    initial_cc_angles, joint_torques, joint_torques_stage, load_thesis_torque_table,
-    pack_torque_model,
+    initial_cc_angles, joint_torques, load_thesis_torque_table, pack_torque_model,
 )
 
 
@@ -28,19 +26,6 @@ def _loop(ts, angs, angvels, ccs, gen, act, pas, tau, dcc):
     s = 0.0
     for k in range(ts.shape[0]):
         joint_torques(ts[k], angs[k], angvels[k], ccs[k], gen, act, pas, tau, dcc)
-        s += tau[2] + dcc[0]
-    return s
-
-
-@njit(cache=True)
-def _loop_stage(ts, angs, angvels, ccs, gen, act, pas, tau, dcc, cc, hg):
-    """joint_torques_stage (the IMEX stage solve, thesis sigmoid at omega_CC) with ccs as the
-    stages' explicit parts r."""
-    s = 0.0
-    for k in range(ts.shape[0]):
-        for i in range(12):
-            cc[i] = ccs[k, i]
-        joint_torques_stage(ts[k], angs[k], angvels[k], cc, gen, act, pas, tau, dcc, hg, False)
         s += tau[2] + dcc[0]
     return s
 
@@ -88,20 +73,11 @@ def main() -> None:
         t0 = time.perf_counter()
         _loop(ts, angs, angvels, ccs, gen, act, pas, tau, dcc)
         per_call.append((time.perf_counter() - t0) / n * 1e9)
-    cc = np.zeros(12)
-    hg = 2e-5  # h a_ii of a typical ark436 step of the reference run (h ~ 5e-5 s)
-    _loop_stage(ts[:10], angs[:10], angvels[:10], ccs[:10], gen, act, pas, tau, dcc, cc, hg)
-    per_stage = []
-    for _ in range(args.repeats):
-        t0 = time.perf_counter()
-        _loop_stage(ts, angs, angvels, ccs, gen, act, pas, tau, dcc, cc, hg)
-        per_stage.append((time.perf_counter() - t0) / n * 1e9)
     exp_ns = _ns_per_exp(args.repeats)
     med = float(np.median(per_call))
     print(json.dumps({"benchmark": "muscles.joint_torques", "calls_per_repeat": n,
                       "repeats": args.repeats, "median_ns_per_call": med,
                       "min_ns_per_call": float(np.min(per_call)),
-                      "stage_median_ns_per_call": float(np.median(per_stage)),
                       "calibration_ns_per_exp": exp_ns,
                       "median_call_in_exp_units": med / exp_ns}))
 

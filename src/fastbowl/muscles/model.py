@@ -38,8 +38,9 @@ from fastbowl.muscles.passive import (
     ANK_NEUTRAL, RE_ANKLE, RE_HIP, RE_KNEE, bowling_elbow_torque, front_mtp_torque,
     riener_edrich_ankle, riener_edrich_hip, riener_edrich_knee,
 )
-from fastbowl.muscles.sec import _start, initial_theta_cc, solve4, solve_omega_cc
-from fastbowl.muscles.torque_surface import KSEC, T0, THOFF, WHI, WLO, diff_activation, gen_row
+from fastbowl.muscles.sec import (initial_theta_cc, solve_omega_cc, solve_omega_cc_joint_a,
+                                  solve_omega_cc_stage)
+from fastbowl.muscles.torque_surface import KSEC, T0, THOFF, WHI, WLO, diff_activation
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi
@@ -154,71 +155,20 @@ def _bowling_shoulder_and_passive(t, ang, angvel, gen, act, passive, tau_out):
 
 
 @njit(cache=True, inline="always")
-def _group4(t, ang, angvel, theta_cc, gen, act, tau_out, dcc_out, hg, joint_a, i0):
-    """Generators i0..i0+3 (two joints, flexor and extensor each): their CC solves run
-    interleaved (sec.solve4), the torques go into tau_out and d(theta_CC)/dt into dcc_out;
-    hg > 0: theta_cc holds the stages' explicit parts on entry and the stage values on exit."""
-    k0 = GEN_ANGLE[i0]
-    k1 = GEN_ANGLE[i0 + 2]
-    x0 = wrap(ang[k0], ANGLE_CENTRE[k0])          # one wrap per joint (flexor and extensor)
-    x1 = wrap(ang[k1], ANGLE_CENTRE[k1])
-    th0 = gen[i0, THOFF] + GEN_SIGN[i0] * x0
-    th1 = gen[i0 + 1, THOFF] + GEN_SIGN[i0 + 1] * x0
-    th2 = gen[i0 + 2, THOFF] + GEN_SIGN[i0 + 2] * x1
-    th3 = gen[i0 + 3, THOFF] + GEN_SIGN[i0 + 3] * x1
-    p0 = gen_row(gen, i0)
-    p1 = gen_row(gen, i0 + 1)
-    p2 = gen_row(gen, i0 + 2)
-    p3 = gen_row(gen, i0 + 3)
-    ad0 = ad1 = ad2 = ad3 = -1.0
-    if joint_a:
-        ad0 = _a_joint(i0, angvel, p0)
-        ad1 = _a_joint(i0 + 1, angvel, p1)
-        ad2 = _a_joint(i0 + 2, angvel, p2)
-        ad3 = _a_joint(i0 + 3, angvel, p3)
-    r0 = theta_cc[i0]
-    r1 = theta_cc[i0 + 1]
-    r2 = theta_cc[i0 + 2]
-    r3 = theta_cc[i0 + 3]
-    w0, w1, w2, w3 = solve4(
-        _start(activation_level(t, act[i0]), ad0, th0, r0, hg, p0),
-        _start(activation_level(t, act[i0 + 1]), ad1, th1, r1, hg, p1),
-        _start(activation_level(t, act[i0 + 2]), ad2, th2, r2, hg, p2),
-        _start(activation_level(t, act[i0 + 3]), ad3, th3, r3, hg, p3),
-        p0, p1, p2, p3)
-    if hg > 0.0:
-        r0 = r0 - hg * w0
-        r1 = r1 - hg * w1
-        r2 = r2 - hg * w2
-        r3 = r3 - hg * w3
-        theta_cc[i0] = r0
-        theta_cc[i0 + 1] = r1
-        theta_cc[i0 + 2] = r2
-        theta_cc[i0 + 3] = r3
-    dcc_out[i0] = -w0
-    dcc_out[i0 + 1] = -w1
-    dcc_out[i0 + 2] = -w2
-    dcc_out[i0 + 3] = -w3
-    tau_out[GEN_TAU[i0]] += GEN_TAU_SIGN[i0] * p0[KSEC] * (th0 - r0)
-    tau_out[GEN_TAU[i0 + 1]] += GEN_TAU_SIGN[i0 + 1] * p1[KSEC] * (th1 - r1)
-    tau_out[GEN_TAU[i0 + 2]] += GEN_TAU_SIGN[i0 + 2] * p2[KSEC] * (th2 - r2)
-    tau_out[GEN_TAU[i0 + 3]] += GEN_TAU_SIGN[i0 + 3] * p3[KSEC] * (th3 - r3)
-
-
-@njit(cache=True, inline="always")
-def _a_joint(i, angvel, p):
-    """Differential activation at generator i's concentric JOINT velocity (clamped)."""
-    wj = min(max(-GEN_SIGN[i] * angvel[GEN_ANGLE[i]], p[WLO]), p[WHI])
-    return diff_activation(wj, p)
-
-
-@njit(cache=True)
-def _all_generators(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, hg, joint_a):
+def _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, joint_a):
     for j in range(9):
         tau_out[j] = 0.0
-    _group4(t, ang, angvel, theta_cc, gen, act, tau_out, dcc_out, hg, joint_a, 0)
-    _group4(t, ang, angvel, theta_cc, gen, act, tau_out, dcc_out, hg, joint_a, 4)
-    _group4(t, ang, angvel, theta_cc, gen, act, tau_out, dcc_out, hg, joint_a, 8)
+    for i in range(N_SEC):
+        p = gen[i]
+        th = generator_angle(i, ang, gen)
+        a = activation_level(t, act[i])
+        if joint_a:
+            wj = min(max(-GEN_SIGN[i] * angvel[GEN_ANGLE[i]], p[WLO]), p[WHI])
+            w = solve_omega_cc_joint_a(a, diff_activation(wj, p), th, theta_cc[i], p)
+        else:
+            w = solve_omega_cc(a, th, theta_cc[i], p)
+        dcc_out[i] = -w
+        tau_out[GEN_TAU[i]] += GEN_TAU_SIGN[i] * p[KSEC] * (th - theta_cc[i])
     _bowling_shoulder_and_passive(t, ang, angvel, gen, act, passive, tau_out)
 
 
@@ -234,14 +184,31 @@ def joint_torques_stage(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dc
     overwritten with it, and dcc_out = -omega_CC, the torques use it. The model is unchanged:
     only where in the step the balance is evaluated.
     """
-    _all_generators(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, hg, joint_a)
+    if hg <= 0.0:
+        _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, joint_a)
+        return
+    for j in range(9):
+        tau_out[j] = 0.0
+    for i in range(N_SEC):
+        p = gen[i]
+        th = generator_angle(i, ang, gen)
+        a = activation_level(t, act[i])
+        a_diff = -1.0
+        if joint_a:
+            wj = min(max(-GEN_SIGN[i] * angvel[GEN_ANGLE[i]], p[WLO]), p[WHI])
+            a_diff = diff_activation(wj, p)
+        w = solve_omega_cc_stage(a, a_diff, th, theta_cc[i], hg, p)
+        theta_cc[i] = theta_cc[i] - hg * w
+        dcc_out[i] = -w
+        tau_out[GEN_TAU[i]] += GEN_TAU_SIGN[i] * p[KSEC] * (th - theta_cc[i])
+    _bowling_shoulder_and_passive(t, ang, angvel, gen, act, passive, tau_out)
 
 
 @njit(cache=True)
 def joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out):
     """Generalised torques on q21..q29 (tau_out[9], Nm, q-positive) and d(theta_CC)/dt
     (dcc_out[12], rad/s) at time t (s from FFC). Allocates nothing."""
-    _all_generators(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, 0.0, False)
+    _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, False)
 
 
 @njit(cache=True)
@@ -250,7 +217,7 @@ def joint_torques_joint_a(t, ang, angvel, theta_cc, gen, act, passive, tau_out, 
     at its joint's concentric velocity (the thesis's own justification for fitting on joint
     velocities, section 6.2.1.3) rather than at the CC velocity: the CC solve is then monotone
     and closed-form. Selected by ``[torque] differential_activation_velocity = "joint"``."""
-    _all_generators(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, 0.0, True)
+    _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, True)
 
 
 @njit(cache=True)

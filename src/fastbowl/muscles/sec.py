@@ -64,145 +64,6 @@ def _sigmoid(omega, p):
     return p[AMIN] + (1.0 - p[AMIN]) * s, (1.0 - p[AMIN]) * s * (1.0 - s) * p[INVM]
 
 
-@njit(cache=True, inline="always")
-def _start(activation, a_diff, theta, r, hg, p):
-    """Set-up of one CC solve (every variant): the clamps, the bracket and the first guess.
-
-    hg > 0: the implicit stage (solve_omega_cc_stage; ``r`` its explicit part); hg <= 0: the
-    explicit balance with theta_CC = ``r`` given (solve_omega_cc if ``a_diff`` < 0, else the
-    closed form of solve_omega_cc_joint_a). ``a_diff`` >= 0: the differential activation is
-    that fixed value, < 0: the sigmoid at omega_CC.
-
-    Returns the iteration state (y, lo, hi, w, done) and its constants (g, kh, target, tol,
-    fstep, fixed): f(y) = g y a - kh omega(y) - target on y = T_omega(omega) in [lo, hi];
-    ``done`` True: ``w`` is the answer (a clamp or the closed form), no iteration needed.
-    """
-    fixed = a_diff >= 0.0
-    g = activation * t_theta(theta, p)
-    if hg <= 0.0:
-        target = p[KSEC] * (theta - r)
-        if fixed:
-            # closed form: T_omega is strictly decreasing with an analytic inverse
-            g = g * a_diff
-            if g <= 0.0:
-                w = p[WLO] if target > 0.0 else (p[WHI] if target < 0.0 else 0.0)
-            else:
-                y = target / g
-                if y >= p[YLO]:
-                    w = p[WLO]
-                elif y <= p[YHI]:
-                    w = p[WHI]
-                else:
-                    w = omega_of_t_omega(y, p)[0]
-            return 0.0, 0.0, 0.0, w, True, g, 0.0, target, 0.0, 0.0, True
-        if g == 0.0 and target == 0.0:
-            return 0.0, 0.0, 0.0, 0.0, True, g, 0.0, target, 0.0, 0.0, False
-        # P = T_omega a at the bracket ends is packed (PLO, PHI)
-        if g * p[PLO] - target <= 0.0:
-            return 0.0, 0.0, 0.0, p[WLO], True, g, 0.0, target, 0.0, 0.0, False
-        if g * p[PHI] - target >= 0.0:
-            return 0.0, 0.0, 0.0, p[WHI], True, g, 0.0, target, 0.0, 0.0, False
-        lo = p[YLO]                    # f(lo) < 0 < f(hi)
-        hi = p[YHI]
-        scale = abs(target) + g * p[T0]
-        y = target / (g * p[AZERO])
-        if not (y > lo and y < hi):
-            y = 0.5 * (lo + hi)
-        return y, lo, hi, 0.0, False, g, 0.0, target, REL_TOL * scale, FINAL_STEP * scale, False
-    kh = p[KSEC] * hg
-    target = p[KSEC] * (theta - r)
-    if fixed:
-        g = g * a_diff
-    # f at the bracket ends: y = YLO <-> omega = WHI, y = YHI <-> omega = WLO
-    if fixed:
-        flo = g * p[YLO] - kh * p[WHI] - target
-        fhi = g * p[YHI] - kh * p[WLO] - target
-    else:
-        flo = g * p[PHI] - kh * p[WHI] - target
-        fhi = g * p[PLO] - kh * p[WLO] - target
-    if fhi <= 0.0:
-        return 0.0, 0.0, 0.0, p[WLO], True, g, kh, target, 0.0, 0.0, fixed
-    if flo >= 0.0:
-        return 0.0, 0.0, 0.0, p[WHI], True, g, kh, target, 0.0, 0.0, fixed
-    lo = p[YLO]
-    hi = p[YHI]
-    scale = abs(target) + g * p[T0] + kh * p[WHI]
-    # first guess: the linear interpolation of f between the bracket ends (exact when g = 0 and
-    # omega(y) ~ linear), then safeguarded Newton
-    y = lo + (hi - lo) * (-flo) / (fhi - flo)
-    return y, lo, hi, 0.0, False, g, kh, target, REL_TOL * scale, -1.0, fixed
-
-
-@njit(cache=True, inline="always")
-def _step(y, lo, hi, g, kh, target, tol, fstep, fixed, p):
-    """One safeguarded Newton step of a CC solve on f(y) = g y a - kh omega(y) - target (see
-    _start); returns the new (y, lo, hi, w, done), ``w`` = omega(y) at the point evaluated.
-
-    Stops when |f| <= tol, when the bracket has collapsed, or (fstep >= 0) after an unchecked
-    final Newton step from |f| <= fstep, where the sigmoid bends f little (df near g a) and the
-    step does not cross the kink at omega = 0 (y = T0): quadratic convergence leaves a residual
-    ~1e-13 scale there.
-    """
-    w, dw = omega_of_t_omega(y, p)
-    if fixed:
-        a = 1.0
-        da = 0.0
-    else:
-        a, da = _sigmoid(w, p)
-    f = g * y * a - kh * w - target
-    if abs(f) <= tol:
-        return y, lo, hi, w, True
-    if f < 0.0:
-        lo = y
-    else:
-        hi = y
-    if hi - lo <= 1e-15 * (abs(y) + p[T0]):
-        return y, lo, hi, w, True
-    df = g * (a + y * da * dw) - kh * dw
-    yn = y - f / df if df > 0.0 else 0.5 * (lo + hi)
-    if not (yn > lo and yn < hi):
-        yn = 0.5 * (lo + hi)
-    elif abs(f) <= fstep and df > 0.5 * g * a and (y - p[T0]) * (yn - p[T0]) > 0.0:
-        return yn, lo, hi, omega_of_t_omega(yn, p)[0], True
-    return yn, lo, hi, w, False
-
-
-@njit(cache=True)
-def _solve(activation, a_diff, theta, r, hg, p):
-    """One CC solve, start to finish (the scalar entry points below)."""
-    y, lo, hi, w, done, g, kh, target, tol, fstep, fixed = _start(activation, a_diff, theta, r,
-                                                                  hg, p)
-    for _ in range(MAX_ITER):
-        if done:
-            break
-        y, lo, hi, w, done = _step(y, lo, hi, g, kh, target, tol, fstep, fixed, p)
-    return w
-
-
-@njit(cache=True, inline="always")
-def solve4(s0, s1, s2, s3, p0, p1, p2, p3):
-    """Four CC solves at once, from their _start tuples: each does exactly the steps of _solve
-    (same iterates, same answer), but the four independent Newton chains are interleaved, so
-    the CPU overlaps them instead of waiting on each exp and division in turn. Returns the four
-    omega_CC (rad/s)."""
-    y0, lo0, hi0, w0, d0, g0, kh0, tg0, tol0, fs0, fx0 = s0
-    y1, lo1, hi1, w1, d1, g1, kh1, tg1, tol1, fs1, fx1 = s1
-    y2, lo2, hi2, w2, d2, g2, kh2, tg2, tol2, fs2, fx2 = s2
-    y3, lo3, hi3, w3, d3, g3, kh3, tg3, tol3, fs3, fx3 = s3
-    for _ in range(MAX_ITER):
-        if d0 and d1 and d2 and d3:
-            break
-        if not d0:
-            y0, lo0, hi0, w0, d0 = _step(y0, lo0, hi0, g0, kh0, tg0, tol0, fs0, fx0, p0)
-        if not d1:
-            y1, lo1, hi1, w1, d1 = _step(y1, lo1, hi1, g1, kh1, tg1, tol1, fs1, fx1, p1)
-        if not d2:
-            y2, lo2, hi2, w2, d2 = _step(y2, lo2, hi2, g2, kh2, tg2, tol2, fs2, fx2, p2)
-        if not d3:
-            y3, lo3, hi3, w3, d3 = _step(y3, lo3, hi3, g3, kh3, tg3, tol3, fs3, fx3, p3)
-    return w0, w1, w2, w3
-
-
 @njit(cache=True)
 def solve_omega_cc(activation, theta, theta_cc, p):
     """CC velocity omega_CC (rad/s) with A T_MVC(theta, omega_CC) = k_SEC (theta - theta_CC).
@@ -216,7 +77,46 @@ def solve_omega_cc(activation, theta, theta_cc, p):
     y = target / (A T_theta a(0)), where in omega it crawls along the hyperbola. A bisection
     bracket [T_omega(WHI), T_omega(WLO)] on y guards every step.
     """
-    return _solve(activation, -1.0, theta, theta_cc, 0.0, p)
+    target = p[KSEC] * (theta - theta_cc)
+    g = activation * t_theta(theta, p)
+    if g == 0.0 and target == 0.0:
+        return 0.0
+    if g * p[PLO] - target <= 0.0:     # P = T_omega a at the bracket ends is packed (PLO, PHI)
+        return p[WLO]
+    if g * p[PHI] - target >= 0.0:
+        return p[WHI]
+    lo = p[YLO]                        # f(lo) < 0 < f(hi)
+    hi = p[YHI]
+    scale = abs(target) + g * p[T0]
+    tol = REL_TOL * scale
+    y = target / (g * p[AZERO])
+    if not (y > lo and y < hi):
+        y = 0.5 * (lo + hi)
+    w = 0.0
+    for _ in range(MAX_ITER):
+        w, dw = omega_of_t_omega(y, p)
+        a, da = _sigmoid(w, p)
+        f = g * y * a - target
+        if abs(f) <= tol:
+            return w
+        if f < 0.0:
+            lo = y
+        else:
+            hi = y
+        if hi - lo <= 1e-15 * (abs(y) + p[T0]):
+            return w
+        df = g * (a + y * da * dw)
+        yn = y - f / df if df > 0.0 else 0.5 * (lo + hi)
+        if not (yn > lo and yn < hi):
+            yn = 0.5 * (lo + hi)
+        elif (abs(f) <= FINAL_STEP * scale and df > 0.5 * g * a
+              and (y - p[T0]) * (yn - p[T0]) > 0.0):
+            # quadratic convergence: a Newton step from |f| <= 1e-7 scale, where the sigmoid
+            # bends f little (df near g a) and the step does not cross the kink at omega = 0
+            # (y = T0), leaves a residual ~1e-13 scale; skip re-checking it
+            return omega_of_t_omega(yn, p)[0]
+        y = yn
+    return w
 
 
 @njit(cache=True)
@@ -246,7 +146,20 @@ def solve_omega_cc_joint_a(activation, a_diff, theta, theta_cc, p):
     thesis's form (a at omega_CC) is not monotone for its parameters (module docstring), which
     makes the root jump and the ODE stiff. Clamped to [WLO, WHI] like solve_omega_cc.
     """
-    return _solve(activation, a_diff, theta, theta_cc, 0.0, p)
+    target = p[KSEC] * (theta - theta_cc)
+    g = activation * t_theta(theta, p) * a_diff
+    if g <= 0.0:
+        if target > 0.0:
+            return p[WLO]
+        if target < 0.0:
+            return p[WHI]
+        return 0.0
+    y = target / g
+    if y >= p[YLO]:
+        return p[WLO]
+    if y <= p[YHI]:
+        return p[WHI]
+    return omega_of_t_omega(y, p)[0]
 
 
 @njit(cache=True)
@@ -266,14 +179,56 @@ def solve_omega_cc_stage(activation, a_diff, theta, r, hg, p):
     exactly as solve_omega_cc (the clamped value still satisfies theta_CC = r - hg omega).
 
     The term -k_SEC hg omega(y) is strictly increasing in y, so f is monotone, and the root unique
-    and continuous in the inputs, whenever k_SEC hg exceeds the largest slope g dP/domega of the
-    sigmoid bumps (docs/torque-model.md; dP/domega reaches ~0.1-3 Nm s/rad for the thesis
-    generators, so hg of order 1e-3 s or more), and also when g = 0 (T_theta clipped at zero),
-    where the explicit form has no solution except the clamp and switches between WLO and WHI
-    (the CC then follows the joint: theta_SEC -> 0, the exact sliding-mode limit). At the
-    reference run's hg (~1e-5 s) the balance has three roots in ~1.3 % of the solves (mostly the
-    wrist generators, 10 and 11): the bracketed Newton iteration from the linear-interpolation
-    guess picks one, deterministically; another first guess picks another there (measured), so
-    the guess is part of the model's numerical definition.
+    and continuous in the inputs, whenever k_SEC hg exceeds the largest rise of g P(omega) (the
+    sigmoid bumps of docs/torque-model.md, <= 0.1 Nm over ~0.2 rad/s: any hg > ~1e-6 s for the
+    thesis generators), and also when g = 0 (T_theta clipped at zero), where the explicit form
+    has no solution except the clamp and switches between WLO and WHI (the CC then follows the
+    joint: theta_SEC -> 0, the exact sliding-mode limit).
     """
-    return _solve(activation, a_diff, theta, r, hg, p)
+    kh = p[KSEC] * hg
+    target = p[KSEC] * (theta - r)
+    g = activation * t_theta(theta, p)
+    fixed = a_diff >= 0.0
+    if fixed:
+        g = g * a_diff
+    # f at the bracket ends: y = YLO <-> omega = WHI, y = YHI <-> omega = WLO
+    if fixed:
+        flo = g * p[YLO] - kh * p[WHI] - target
+        fhi = g * p[YHI] - kh * p[WLO] - target
+    else:
+        flo = g * p[PHI] - kh * p[WHI] - target
+        fhi = g * p[PLO] - kh * p[WLO] - target
+    if fhi <= 0.0:
+        return p[WLO]
+    if flo >= 0.0:
+        return p[WHI]
+    lo = p[YLO]
+    hi = p[YHI]
+    scale = abs(target) + g * p[T0] + kh * p[WHI]
+    tol = REL_TOL * scale
+    # first guess: the linear interpolation of f between the bracket ends (exact when g = 0 and
+    # omega(y) ~ linear), then safeguarded Newton
+    y = lo + (hi - lo) * (-flo) / (fhi - flo)
+    w = 0.0
+    for _ in range(MAX_ITER):
+        w, dw = omega_of_t_omega(y, p)
+        if fixed:
+            a = 1.0
+            da = 0.0
+        else:
+            a, da = _sigmoid(w, p)
+        f = g * y * a - kh * w - target
+        if abs(f) <= tol:
+            return w
+        if f < 0.0:
+            lo = y
+        else:
+            hi = y
+        if hi - lo <= 1e-15 * (abs(y) + p[T0]):
+            return w
+        df = g * (a + y * da * dw) - kh * dw
+        yn = y - f / df if df > 0.0 else 0.5 * (lo + hi)
+        if not (yn > lo and yn < hi):
+            yn = 0.5 * (lo + hi)
+        y = yn
+    return w

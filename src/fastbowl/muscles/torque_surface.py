@@ -196,14 +196,3 @@ def omega_of_t_omega(y, p):
         return p[CC] * r - p[WC], -p[CC] * r * r
     r = 1.0 / (y - p[TMAX])
     return p[WE] - p[EE] * r, p[EE] * r * r
-
-
-@njit(cache=True)
-def gen_row(gen, i):
-    """Row i of a packed generator array as a tuple of GEN_NCOL floats: the kernels take it
-    wherever they take a row, and a tuple, unlike an array view, costs no reference counting
-    in the compiled loops (sec.solve4)."""
-    return (gen[i, 0], gen[i, 1], gen[i, 2], gen[i, 3], gen[i, 4], gen[i, 5], gen[i, 6],
-            gen[i, 7], gen[i, 8], gen[i, 9], gen[i, 10], gen[i, 11], gen[i, 12], gen[i, 13],
-            gen[i, 14], gen[i, 15], gen[i, 16], gen[i, 17], gen[i, 18], gen[i, 19], gen[i, 20],
-            gen[i, 21], gen[i, 22], gen[i, 23])
