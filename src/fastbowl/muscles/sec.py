@@ -179,11 +179,16 @@ def solve_omega_cc_stage(activation, a_diff, theta, r, hg, p):
     exactly as solve_omega_cc (the clamped value still satisfies theta_CC = r - hg omega).
 
     The term -k_SEC hg omega(y) is strictly increasing in y, so f is monotone, and the root unique
-    and continuous in the inputs, whenever k_SEC hg exceeds the largest rise of g P(omega) (the
-    sigmoid bumps of docs/torque-model.md, <= 0.1 Nm over ~0.2 rad/s: any hg > ~1e-6 s for the
-    thesis generators), and also when g = 0 (T_theta clipped at zero), where the explicit form
-    has no solution except the clamp and switches between WLO and WHI (the CC then follows the
-    joint: theta_SEC -> 0, the exact sliding-mode limit).
+    and continuous in the inputs, whenever k_SEC hg exceeds the largest slope g dP/domega of the
+    sigmoid bumps (docs/torque-model.md; dP/domega reaches ~0.1-3 Nm s/rad for the thesis
+    generators, so hg of order 1e-3 s or more), and also when g = 0 (T_theta clipped at zero),
+    where the explicit form has no solution except the clamp and switches between WLO and WHI
+    (the CC then follows the joint: theta_SEC -> 0, the exact sliding-mode limit). At the
+    reference run's hg (~1e-5 s) the balance has three roots in ~1.3 % of the stage solves
+    (measured by a helper on the matched trial before the heel/MTP changes; mostly the wrist
+    generators, 10 and 11): the bracketed Newton iteration from its first guess picks one,
+    deterministically; another first guess picks another there, so the guess is part of the
+    model's numerical definition.
     """
     kh = p[KSEC] * hg
     target = p[KSEC] * (theta - r)
