@@ -225,15 +225,17 @@ def _final(r):
 
 
 def test_torque_run_matches_a_tight_reference(felton):
-    """method="auto" (ark436 with the generators on) at the default tolerances over the first
+    """method="auto" (ark436 with the generators on) at the thesis's tolerances (rtol 1e-7,
+    atol 1e-8; the defaults are looser, docs/simulator.md "Tolerance") over the first
     0.03 s of the matched trial (FFC impact, the T_theta = 0 sliding phase of plantarflexion and
     the stiffest CC stretch) against ark436 at rtol 1e-11: joint angles within 2e-4 deg, COM
     velocity within 1e-5 m/s, ball velocity within 2e-5 m/s, net impulse within 2e-4 N s
-    (measured 4.2e-5 deg, 7.6e-7 m/s, 4.3e-6 m/s, 6.4e-5 N s; dopri5 at the same tolerances:
-    3.7e-4 deg, 3.2e-7, 2.5e-5 m/s, 2.6e-5 N s with 92k right-hand sides; the full 0.12 s /
-    0.3 s figures are in docs/simulator.md), at under a tenth of dopri5's evaluations."""
+    (measured on the current built-in bowler -- heel at its FFC height, front MTP locked:
+    1.1e-4 deg, 8.6e-8 m/s, 8.7e-6 m/s, 7.8e-6 N s with 1,472 right-hand sides; dopri5 at the same
+    tolerances: 3.3e-3 deg, 1.1e-6, 2.3e-4 m/s, 9.3e-5 N s with 6,778; the full-run figures are in
+    docs/simulator.md), at under a third of dopri5's evaluations."""
     kw = dict(t_max=0.03, release=False, output_dt=0.03)
-    auto = simulate(felton, "torque", **kw)
+    auto = simulate(felton, "torque", rtol=1e-7, atol=1e-8, **kw)
     assert auto.summary["integrator"] == "ark436"
     ref = simulate(felton, "torque", method="ark436", rtol=1e-11, atol=1e-12, **kw)
     a, c, b, i = _final(auto)
@@ -242,4 +244,4 @@ def test_torque_run_matches_a_tight_reference(felton):
     assert np.abs(c - rc).max() < 1e-5
     assert np.abs(b - rb).max() < 2e-5
     assert np.abs(i - ri).max() < 2e-4
-    assert auto.summary["rhs_evaluations"] < 9000   # measured 6902 (dopri5: 92290)
+    assert auto.summary["rhs_evaluations"] < 2000   # measured 1472 (dopri5: 6778)

@@ -30,9 +30,9 @@ def register(sub) -> None:
                    "are on: both measured best, docs/simulator.md), kutta_merson, dopri5, bs3, "
                    "rk4, ark324, ark436, ark548")
     p.add_argument("--rtol", type=float, default=None, help="relative error tolerance (default "
-                   "1e-6, fastbowl.simulate.api.RTOL, chosen from measured errors, docs/simulator.md; "
+                   "1e-5, fastbowl.simulate.api.RTOL, chosen from measured errors, docs/simulator.md; "
                    "the thesis's Kutta-Merson runs: 1e-7)")
-    p.add_argument("--atol", type=float, default=None, help="absolute error tolerance (default 1e-7, "
+    p.add_argument("--atol", type=float, default=None, help="absolute error tolerance (default 1e-6, "
                    "api.ATOL; thesis: 1e-8)")
     p.add_argument("--output-dt", type=float, default=1e-3, help="time between output samples (s)")
     p.add_argument("--after-release", type=float, default=0.0,

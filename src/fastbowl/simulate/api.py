@@ -177,10 +177,11 @@ def make_config(model: Model, mode: str, torques: np.ndarray | None, contact: bo
 
 # Default error tolerances (docs/simulator.md, "Tolerance"): chosen from the errors measured against
 # rtol 1e-11 references on the built-in bowler's reference runs, not the thesis's Kutta-Merson
-# setting (rel 1e-7, abs 1e-8): at 1e-6 / 1e-7 the ball speed is within 1e-7 m/s (angle mode) and
-# 6e-5 m/s (torque mode), the net impulse within 7e-6 / 2e-3 N s, for 40 % fewer right-hand sides.
-RTOL = 1e-6
-ATOL = 1e-7
+# setting (rel 1e-7, abs 1e-8): at 1e-5 / 1e-6 the ball speed is within 1e-5 m/s (angle mode) and
+# 6e-5 m/s (torque mode, the reference's own uncertainty), the net impulse within 1.3e-4 / 1.5e-3
+# N s, for 1/2.7 (angle) and 1/2 (torque) of the right-hand sides.
+RTOL = 1e-5
+ATOL = 1e-6
 
 
 def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float = RTOL,
