@@ -173,9 +173,7 @@ def _driver_spline(name: str, tab: dict, src: str, trunk_ref=None) -> PPoly:
     start = _start(tab, sign_a)
     if fs is not None and trunk_ref is not None:
         fi, fsign = L.FI[fs[0]], fs[1]
-        q3 = trunk_ref(t)
-        fv = np.array([trunk_ref.functions(x)[0][fi] for x in q3])
-        q = q + fsign * fv
+        q = q + fsign * trunk_ref.functions(trunk_ref(t))[0][fi]
         if start is not None:
             q30, q3d, q3dd = trunk_ref(t[0]), trunk_ref(t[0], 1), trunk_ref(t[0], 2)
             _, fd, fdd = trunk_ref.functions(q30)
@@ -199,13 +197,18 @@ class _TrunkReference:
     def __call__(self, t, nu: int = 0):
         return self._pp(np.clip(t, *self._t), nu)
 
-    def functions(self, q3: float):
+    def functions(self, q3):
+        """(value, d/dq3, d2/dq3^2), each [function] for a scalar q3 or [function, len(q3)]."""
+        x = np.asarray(q3, dtype=float)
         n = np.arange(1, self._a.shape[1] + 1)
-        nw = n[None, :] * self._w[:, None]                  # [function, harmonic]
-        c, s = np.cos(nw * q3), np.sin(nw * q3)
-        fv = self._a0 + self._off + (self._a * c + self._b * s).sum(1)
-        fd = (nw * (self._b * c - self._a * s)).sum(1)
-        fdd = -(nw * nw * (self._a * c + self._b * s)).sum(1)
+        nw = (n[None, :] * self._w[:, None])[..., None]      # [function, harmonic, 1]
+        a, b = self._a[..., None], self._b[..., None]
+        c, s = np.cos(nw * x.reshape(-1)), np.sin(nw * x.reshape(-1))
+        fv = (self._a0 + self._off)[:, None] + (a * c + b * s).sum(1)
+        fd = (nw * (b * c - a * s)).sum(1)
+        fdd = -(nw * nw * (a * c + b * s)).sum(1)
+        if x.ndim == 0:
+            return fv[:, 0], fd[:, 0], fdd[:, 0]
         return fv, fd, fdd
 
 

@@ -72,8 +72,10 @@ def _as_bowler(bowler) -> Bowler:
     return bowler if isinstance(bowler, Bowler) else load_bowler(bowler)
 
 
-def initial_state(model: Model, sim: I.SimConfig, w) -> np.ndarray:
-    """State vector at t = 0 from the bowler's [initial] table (COM velocity solved for u1, u2)."""
+def initial_state(model: Model, sim: I.SimConfig, w, obs=None) -> np.ndarray:
+    """State vector at t = 0 from the bowler's [initial] table (COM velocity solved for u1, u2).
+    ``obs``: the run's _Observer, if it has one (saves building its tables again)."""
+    obs = obs if obs is not None else _Observer(model, sim)
     b = model.bowler
     ini = b["initial"]
     joints = ini.get("joints", {})
@@ -96,7 +98,7 @@ def initial_state(model: Model, sim: I.SimConfig, w) -> np.ndarray:
         y[a] = q[c]
         y[nf + a] = u[c]
     # COM velocity with u1 = u2 = 0, then translate (every point moves with P1)
-    vcom = com_velocity(model, sim, w, 0.0, y)
+    vcom = com_velocity(model, sim, w, 0.0, y, obs)
     vx, vy = ini["com_velocity"]
     y[nf + 0] = vx - vcom[0]
     y[nf + 1] = vy - vcom[1]
@@ -106,15 +108,15 @@ def initial_state(model: Model, sim: I.SimConfig, w) -> np.ndarray:
         # the right-hand side leaves the anatomical angles and rates at the state in w.ang,
         # w.angvel (its torque generators read them; the CC angles, still 0 here, do not enter
         # them): the integration's compiled code, no separate kernel to compile
-        _sample(_Observer(model, sim), sim, w, 0.0, y, np.full(6, np.nan), True)
+        _evaluate(obs, w, 0.0, y, np.full(6, np.nan), True)
         c0 = 2 * nf + I.N_IMPULSE
         y[c0:c0 + 12] = initial_cc_angles(w.ang.copy(), w.angvel.copy(), sim.gen, sim.act)
     return y
 
 
-def com_velocity(model, sim, w, t, y):
-    obs = _Observer(model, sim)
-    _sample(obs, sim, w, t, y, np.full(6, np.nan), True)
+def com_velocity(model, sim, w, t, y, obs=None):
+    obs = obs if obs is not None else _Observer(model, sim)
+    _evaluate(obs, w, t, y, np.full(6, np.nan), True)
     kd = model.kd
     v = (kd.body_mass[:, None] * w.vel[kd.body_point]).sum(axis=0) / kd.body_mass.sum()
     return v
@@ -215,8 +217,9 @@ def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float 
         method = "ark436" if sim.muscles_on else "kutta_merson"
     tab = METHODS[method]()
     w = new_work()
+    obs = _Observer(model, sim)
     if y0 is None:
-        y0 = initial_state(model, sim, w)
+        y0 = initial_state(model, sim, w, obs)
     t_max = float(b["release"]["max_time"] if t_max is None else t_max)
     out_t = np.arange(0.0, t_max + 0.5 * output_dt, output_dt)
     ny = y0.shape[0]
@@ -224,9 +227,8 @@ def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float 
     out_x0 = np.zeros((out_t.size, 6))
     out_ball = np.zeros(out_t.size, np.bool_)
     h0 = 1e-5 if tab.adaptive else hmax
-    t0 = time.perf_counter()
-    obs = _Observer(model, sim)
     k, v, c, inside, bounces = I.integrate_scratch(tab, ny)
+    t0 = time.perf_counter()
     status, t_end, n_out, n_rhs, n_steps, n_rej, t_rel = I.integrate(
         obs.ft, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
         max_steps, after_release_s, k, v, c, inside, bounces, obs.muscles)
@@ -248,19 +250,33 @@ class _Observer:
     output's joint torques are the net torques that moved the joints."""
 
     def __init__(self, model, sim):
+        self.kd = model.kd
         self.ft = free_tables(model.kd, sim.free, sim.driven)
-        self.ft_all = free_tables(model.kd, np.arange(NQ), np.zeros(0, np.int64))
+        self._ft_all = None
         self.sim = sim
         self.muscles = I.muscles_arg(sim)
         self.dydt = np.zeros(I.n_states(sim))
+
+    @property
+    def ft_all(self):
+        # built on first use: a run without time series (observe=False) never needs it
+        if self._ft_all is None:
+            self._ft_all = free_tables(self.kd, np.arange(NQ), np.zeros(0, np.int64))
+        return self._ft_all
+
+
+def _evaluate(obs, w, t, y, x0, ball_on):
+    """One right-hand side at the state: leaves w filled (kinematics, contact forces, joint
+    torques, anatomical angles) and obs.dydt."""
+    y = np.ascontiguousarray(y, dtype=float)
+    x0 = np.ascontiguousarray(x0, dtype=float)
+    I.rhs(obs.ft, obs.sim, w, float(t), y, x0, bool(ball_on), obs.dydt, 0.0, obs.muscles)
 
 
 def _sample(obs, sim, w, t, y, x0, ball_on):
     """Evaluate everything at one state; returns (M, F, udot_full, tau_driven) and leaves w filled
     (kinematics at the state, contact forces, joint torques)."""
-    y = np.ascontiguousarray(y, dtype=float)
-    x0 = np.ascontiguousarray(x0, dtype=float)
-    I.rhs(obs.ft, obs.sim, w, float(t), y, x0, bool(ball_on), obs.dydt, 0.0, obs.muscles)
+    _evaluate(obs, w, t, y, x0, ball_on)
     nf = sim.free.shape[0]
     udot = w.adrv.copy()
     udot[sim.free] = obs.dydt[nf:2 * nf]
