@@ -47,3 +47,34 @@ def test_angle_mode_joint_torques_are_the_generator_torques(runs):
         ref = t.joint_torques[j][m]
         d = np.abs(a.joint_torques[j][m] - ref).max()
         assert d <= 0.075 * np.abs(t.joint_torques[j]).max(), (j, d)
+
+
+def test_trunk_reference_functions_are_the_kernels():
+    """The numpy trunk functions of the [reference_trunk] conversion (model/build.py) against the
+    compiled kernel's (w.fv, w.fd, w.fdd after a right-hand side) at trunk angles over the
+    delivery's range: equal to round-off."""
+    from fastbowl.bowler import load_bowler
+    from fastbowl.model import build_model
+    from fastbowl.model.build import _TrunkReference
+    from fastbowl.simulate import api
+    from fastbowl.simulate.kernel import new_work
+
+    b = load_bowler("felton2014")
+    model = build_model(b, "angle")
+    sim = api.make_config(model, "angle", None, True)
+    kd = model.kd
+    ref = _TrunkReference(b["reference_trunk"], "test", (kd.f_a0, kd.f_a, kd.f_b, kd.f_omega,
+                                                          kd.f_offset))
+    w = new_work()
+    obs = api._Observer(model, sim)
+    y = api.initial_state(model, sim, w, obs)
+    q3s = np.radians([30.0, 55.0, 80.0, 93.6, 100.0])
+    fv_all, fd_all, fdd_all = ref.functions(q3s)
+    for k, q3 in enumerate(q3s):
+        y[2] = q3  # the trunk angle is the third free coordinate (toe x, toe y, trunk)
+        api._evaluate(obs, w, 0.0, y, np.full(6, np.nan), True)
+        fv, fd, fdd = ref.functions(q3)
+        assert np.allclose(fv, w.fv, rtol=0, atol=1e-12)
+        assert np.allclose(fd, w.fd, rtol=0, atol=1e-12)
+        assert np.allclose(fdd, w.fdd, rtol=0, atol=1e-11)
+        assert np.allclose(fv_all[:, k], fv, rtol=0, atol=1e-15)

@@ -184,8 +184,8 @@ def _driver_spline(name: str, tab: dict, src: str, trunk_ref=None) -> PPoly:
 
 class _TrunkReference:
     """The recorded trunk angle (``[reference_trunk]``) as a spline, and the trunk functions
-    (value, d/dq3, d2/dq3^2 at one trunk angle: the Fourier series of kernel._trunk_functions,
-    evaluated here in numpy)."""
+    (value, d/dq3, d2/dq3^2: the Fourier series of kernel._trunk_functions, evaluated here in
+    numpy; tests/simulate/test_angle_repeats_torque.py compares the two)."""
 
     def __init__(self, tab: dict, src: str, f_arrays):
         t = np.asarray(tab["time"], dtype=float)
