@@ -145,7 +145,7 @@ def pack_passive(table: dict, source: str | None = None) -> np.ndarray:
     p = _table(table, "passive", source, "torque")
     where = "torque.passive"
     _check_names(p, set(PASSIVE_SCALARS) | set(PASSIVE_BLOCKS)
-                 | {"front_mtp_rest_q21", "front_mtp_model", "front_mtp_model_reasoning"} | _DOC, source, where, "key")
+                 | {"front_mtp_rest_q21", "front_mtp_model"} | _DOC, source, where, "key")
     out = np.zeros(PAS_N)
     for k, idx in PASSIVE_SCALARS.items():
         out[idx] = _number(p, k, source, where, nonneg=True)
