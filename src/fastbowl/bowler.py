@@ -49,7 +49,9 @@ _DRV = {"time", "angle", "start_velocity", "start_acceleration", "used_in", "sou
         "reasoning"}
 _INIT = {"front_toe", "com_velocity", "trunk_angle", "trunk_angular_velocity", "source", "joints"}
 _INIT_J = {"angle", "velocity", "source"}
-_REL = {"shoulder_angle", "max_time", "source", "stand_in", "reasoning"}
+_REL = {"shoulder_angle", "max_time", "rule", "landing_distance", "ground_height", "source",
+        "stand_in", "reasoning"}
+RELEASE_RULES = ("shoulder_angle", "landing_distance")
 _TOP = {"meta", "gravity", "segments", "wobbling", "contact", "ball", "trunk_functions", "drivers",
         "reference_trunk",
         "initial", "release", "torque"}
@@ -270,3 +272,10 @@ def validate(data: dict, src: str) -> None:
     _unknown(rel, _REL, src, "release")
     _num(rel, "shoulder_angle", src, "release")
     _num(rel, "max_time", src, "release", positive=True)
+    rule = rel.get("rule", "shoulder_angle")
+    if rule not in RELEASE_RULES:
+        raise InputError(src, "release.rule", f"must be one of {', '.join(RELEASE_RULES)}, got {rule!r}")
+    if rule == "landing_distance":
+        _num(rel, "landing_distance", src, "release", positive=True)
+    if "ground_height" in rel:
+        _num(rel, "ground_height", src, "release")

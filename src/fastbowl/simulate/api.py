@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from fastbowl import __version__
-from fastbowl.bowler import JOINTS, Bowler, load_bowler
+from fastbowl.bowler import JOINTS, TORQUE_JOINTS, Bowler, load_bowler
 from fastbowl.errors import InputError
 from fastbowl.model import Model, build_model
 from fastbowl.model import layout as L
@@ -72,36 +72,52 @@ def _as_bowler(bowler) -> Bowler:
     return bowler if isinstance(bowler, Bowler) else load_bowler(bowler)
 
 
-def initial_state(model: Model, sim: I.SimConfig, w, obs=None) -> np.ndarray:
+def initial_state(model: Model, sim: I.SimConfig, w, obs=None, offsets=None) -> np.ndarray:
     """State vector at t = 0 from the bowler's [initial] table (COM velocity solved for u1, u2).
-    ``obs``: the run's _Observer, if it has one (saves building its tables again)."""
+
+    ``obs``: the run's _Observer, if it has one (saves building its tables again). ``offsets``:
+    float64[N_IC] added to the initial values, in the layout of simulator.IC_NAMES (COM velocity,
+    trunk angle and rate, then each torque-driven joint's anatomical angle and rate).
+    """
+    from fastbowl.model.build import ANATOMICAL_TO_Q
+    from fastbowl.simulate.simulator import N_IC
+
     obs = obs if obs is not None else _Observer(model, sim)
     b = model.bowler
     ini = b["initial"]
     joints = ini.get("joints", {})
     nf = sim.free.shape[0]
+    off = np.zeros(N_IC) if offsets is None else np.asarray(offsets, dtype=float)
     y = np.zeros(I.n_states(sim))
     q = np.zeros(NQ)
     u = np.zeros(NQ)
     q[0], q[1] = ini["front_toe"]
-    q[TRUNK] = ini["trunk_angle"]
-    u[TRUNK] = ini["trunk_angular_velocity"]
+    q[TRUNK] = ini["trunk_angle"] + off[2]
+    u[TRUNK] = ini["trunk_angular_velocity"] + off[3]
     q[L.CI["ball_along"]] = model.kd.ball_q0
+    free = set(int(c) for c in sim.free)
+    for j, name in enumerate(TORQUE_JOINTS):
+        da, dv = off[4 + 2 * j], off[5 + 2 * j]
+        if (da or dv) and L.CI[name] not in free:
+            raise InputError(b.path, f"initial.joints.{name}",
+                             "an initial-condition offset was given for a driven joint")
     for c in sim.free[L.N_ALWAYS_FREE <= sim.free]:
         name = L.COORDS[c]
         if name not in joints:
             raise InputError(b.path, f"initial.joints.{name}",
                              "missing: this joint is free (torque-driven) and needs an initial angle")
-        q[c] = joints[name]["angle"]
-        u[c] = joints[name]["velocity"]
+        j = TORQUE_JOINTS.index(name)
+        sign = ANATOMICAL_TO_Q[name][0]
+        q[c] = joints[name]["angle"] + sign * off[4 + 2 * j]
+        u[c] = joints[name]["velocity"] + sign * off[5 + 2 * j]
     for a, c in enumerate(sim.free):
         y[a] = q[c]
         y[nf + a] = u[c]
     # COM velocity with u1 = u2 = 0, then translate (every point moves with P1)
     vcom = com_velocity(model, sim, w, 0.0, y, obs)
     vx, vy = ini["com_velocity"]
-    y[nf + 0] = vx - vcom[0]
-    y[nf + 1] = vy - vcom[1]
+    y[nf + 0] = vx + off[0] - vcom[0]
+    y[nf + 1] = vy + off[1] - vcom[1]
     if sim.muscles_on:
         from fastbowl.muscles.model import initial_cc_angles
 
@@ -170,11 +186,25 @@ def make_config(model: Model, mode: str, torques: np.ndarray | None, contact: bo
         torques = np.asarray(torques, dtype=float)
         tau_t = np.ascontiguousarray(torques[:, 0])
         tau_v = np.ascontiguousarray(torques[:, 1:14])
-    rel = model.bowler["release"]
+    rule, rpar = release_rule(model.bowler)
     return I.SimConfig(np.array(free, np.int64), np.array(driven, np.int64), bool(contact),
-                       tau_t, tau_v, float(rel["shoulder_angle"]), bool(release),
+                       tau_t, tau_v, rule, rpar, bool(release),
                        12 if muscles else 0, bool(muscles), gen, act, pas,
                        _cc_activation(model.bowler) if muscles else False)
+
+
+def release_rule(bowler: Bowler) -> tuple[int, np.ndarray]:
+    """The bowler's [release] rule as the integrator's data: (rule code, parameters)."""
+    rel = bowler["release"]
+    par = np.zeros(I.N_RELEASE_PAR)
+    rule = rel.get("rule", "shoulder_angle")
+    if rule == "landing_distance":
+        par[0] = float(rel["landing_distance"])
+        par[1] = float(rel.get("ground_height", 0.0))
+        par[2] = -float(bowler["gravity"]["g"])
+    else:
+        par[0] = float(rel["shoulder_angle"])
+    return I.RELEASE_RULES[rule], par
 
 
 # Default error tolerances (docs/simulator.md, "Tolerance"): chosen from the errors measured against
@@ -200,45 +230,14 @@ def simulate(bowler, mode: str = "torque", *, method: str = "auto", rtol: float 
     by ``torques``: rows of [t, tau_1..tau_13], Nm in the q-positive sense, linearly
     interpolated). ``muscles=False`` switches the generators off.
     """
-    b = _as_bowler(bowler)
-    if mode not in ("angle", "torque"):
-        raise InputError(None, "mode", f"unknown mode {mode!r} (angle or torque)")
-    if method != "auto" and method not in METHODS:
-        raise InputError(None, "method", f"unknown integrator {method!r} (auto, {', '.join(METHODS)})")
-    model = build_model(b, mode)
-    sim = make_config(model, mode, torques, contact, release, muscles, activations,
-                      allow_out_of_bounds)
-    if method == "auto":
-        # measured (bench/integrators.py, docs/simulator.md): Kutta-Merson is the most accurate per
-        # cost on the smooth problems; with the torque generators on, the CC angles are stiff
-        # (to ~5e6 /s) and switch (T_theta = 0): the IMEX pair ark436, implicit in the CC angles
-        # only, takes ~6x fewer right-hand sides than dopri5 for smaller errors ("torque mode
-        # stiffness" in docs/simulator.md)
-        method = "ark436" if sim.muscles_on else "kutta_merson"
-    tab = METHODS[method]()
-    w = new_work()
-    obs = _Observer(model, sim)
-    if y0 is None:
-        y0 = initial_state(model, sim, w, obs)
-    t_max = float(b["release"]["max_time"] if t_max is None else t_max)
-    out_t = np.arange(0.0, t_max + 0.5 * output_dt, output_dt)
-    ny = y0.shape[0]
-    out_y = np.zeros((out_t.size, ny))
-    out_x0 = np.zeros((out_t.size, 6))
-    out_ball = np.zeros(out_t.size, np.bool_)
-    h0 = 1e-5 if tab.adaptive else hmax
-    k, v, c, inside, bounces = I.integrate_scratch(tab, ny)
-    t0 = time.perf_counter()
-    status, t_end, n_out, n_rhs, n_steps, n_rej, t_rel = I.integrate(
-        obs.ft, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
-        max_steps, after_release_s, k, v, c, inside, bounces, obs.muscles)
-    y_rel = v[7].copy()
-    wall = time.perf_counter() - t0
-    info = dict(status=int(status), t_end=float(t_end), n_rhs=int(n_rhs), n_steps=int(n_steps),
-                n_rejected=int(n_rej), t_release=None if math.isnan(t_rel) else float(t_rel),
-                y_release=y_rel, bounces=bounces.tolist(), wall=wall, method=method)
-    return _observe(model, sim, w, out_t[:n_out], out_y[:n_out], out_x0[:n_out], out_ball[:n_out],
-                    info, mode, y0, observe, obs)
+    from fastbowl.simulate.simulator import Simulator
+
+    sim = Simulator(bowler, mode, method=method, rtol=rtol, atol=atol, output_dt=output_dt,
+                    after_release_s=after_release_s, t_max=t_max, torques=torques,
+                    contact=contact, release=release, hmax=hmax, max_steps=max_steps,
+                    muscles=muscles, activations=activations,
+                    allow_out_of_bounds=allow_out_of_bounds)
+    return sim.run(y0=y0, observe="full" if observe else "none")
 
 
 class _Observer:
@@ -409,9 +408,14 @@ def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs):
         _sample(obs, sim, w, t_end, y_end, x0, True)
         v_end = (mass[:, None] * w.vel[kd.body_point]).sum(0) / M_tot
         v_ball = w.vel[kd.ball_pt].copy()
+        p_ball = w.pos[kd.ball_pt].copy()
     else:
         v_end = np.full(2, np.nan)
         v_ball = np.full(2, np.nan)
+        p_ball = np.full(2, np.nan)
+    ground = float(model.bowler["release"].get("ground_height", 0.0))
+    landing = (float(I.landing_distance(p_ball[0], p_ball[1], v_ball[0], v_ball[1], ground,
+                                        -kd.gravity)) if released else None)
     imp_front = y_end[2 * nf: 2 * nf + 2] - y0[2 * nf: 2 * nf + 2]
     imp_back = y_end[2 * nf + 2: 2 * nf + 4] - y0[2 * nf + 2: 2 * nf + 4]
     net = imp_front + imp_back + np.array([0.0, M_tot * kd.gravity * t_end])
@@ -433,6 +437,10 @@ def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs):
         "released": released,
         "ball_release_speed_mps": speed,
         "ball_release_velocity_mps": v_ball.tolist() if released else None,
+        "ball_release_position_m": p_ball.tolist() if released else None,
+        "ball_release_angle_deg": (float(np.degrees(np.arctan2(v_ball[1], v_ball[0])))
+                                   if released else None),
+        "landing_distance_m": landing,
         "release_time_s": info["t_release"],
         "end_time_s": info["t_end"],
         "com_velocity_ffc_mps": v_ffc.tolist(),

@@ -29,6 +29,7 @@ from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, envelope_cholesk
 
 Q_BOWLING_SHOULDER = L.CI["bowling_shoulder"]
 F_ASE = L.FI["ASE"]
+A_UPPER_ARM = L.AI["h"]
 N_IMPULSE = 4
 
 # status codes returned by integrate()
@@ -46,7 +47,8 @@ class SimConfig(NamedTuple):
     contact_on: bool
     tau_t: np.ndarray      # float64[nt] times of the joint-torque table (s)
     tau_v: np.ndarray      # float64[nt, 13] joint torques (Nm, q-positive) linearly interpolated
-    release_angle: float   # rad, anatomical bowling-shoulder angle at release
+    release_rule: int      # which release rule release_g evaluates (RELEASE_* below)
+    release_par: np.ndarray  # float64[N_RELEASE_PAR] that rule's parameters (see release_g)
     release_on: bool       # look for the release event
     n_extra: int           # extra states after the impulses (12 CC angles with muscles, else 0)
     muscles_on: bool       # torque generators + passive torques on the torque-driven joints
@@ -55,6 +57,50 @@ class SimConfig(NamedTuple):
     pas: np.ndarray        # float64[34] passive torques
     cc_activation: bool    # differential activation at the CC velocity (thesis literal) instead
                            # of at the joint velocity (default; well conditioned)
+
+
+#: release rules (SimConfig.release_rule); release_g evaluates each as data, the loop never changes
+RELEASE_SHOULDER_ANGLE = 0   # par[0]: the anatomical bowling-shoulder angle AHSE at release (rad)
+RELEASE_LANDING_DISTANCE = 1  # par[0]: landing distance (m), par[1]: ground height (m),
+                              # par[2]: gravity magnitude (m/s^2); armed once the bowling upper
+                              # arm has passed the vertical (thesis 9.1)
+RELEASE_RULES = {"shoulder_angle": RELEASE_SHOULDER_ANGLE,
+                 "landing_distance": RELEASE_LANDING_DISTANCE}
+N_RELEASE_PAR = 4
+
+
+class Settings(NamedTuple):
+    """Integration settings of integrate() (SI units)."""
+
+    t_max: float           # s: stop here if the ball has not been released
+    rtol: float
+    atol: float
+    h0: float              # s: first step
+    hmax: float            # s: largest step (the step of a fixed-step method)
+    max_steps: int
+    after_release: float   # s of free ball flight simulated after release
+
+
+class Outputs(NamedTuple):
+    """Output samples integrate() fills: at times t (s), the state y [n, ny], the touchdown x
+    of each contact point x0 [n, 6] (NaN: not in contact) and the hand-ball spring flag ball [n]."""
+
+    t: np.ndarray
+    y: np.ndarray
+    x0: np.ndarray
+    ball: np.ndarray
+
+
+class Scratch(NamedTuple):
+    """Work arrays of integrate() (integrate_scratch): stage slopes k [stages, n]; v [8, n]: y,
+    ynew, ytmp, err, yint, fprev, yprev and the state at release; c [3, 6]: x0, pen_prev, xprev;
+    inside [6] (bool) and bounces [6] (int64, take-offs of each contact point)."""
+
+    k: np.ndarray
+    v: np.ndarray
+    c: np.ndarray
+    inside: np.ndarray
+    bounces: np.ndarray
 
 
 class Tableau(NamedTuple):
@@ -182,11 +228,40 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg, muscles):
     return ok
 
 
+@njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
+def landing_distance(x, y, vx, vy, ground, g):
+    """Horizontal travel (m) of a ball released at (x, y) m with velocity (vx, vy) m/s until it
+    falls to height ``ground``: drag-free flight, gravity magnitude g (m/s^2)."""
+    h = y - ground
+    disc = vy * vy + 2.0 * g * h
+    if disc < 0.0:
+        return 0.0
+    return vx * (vy + math.sqrt(disc)) / g
+
+
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
-def release_g(kd, sim, w, t, y):
-    """Anatomical bowling-shoulder angle (AHSE = pi + ASE + q29) minus the release angle."""
+def release_g(kd, sim, w, t, y, x0, ball_on):
+    """The release event function of the configured rule (its sign change from - to + is the
+    release instant); leaves w at the state.
+
+    RELEASE_SHOULDER_ANGLE: the anatomical bowling-shoulder angle (AHSE = pi + ASE + q29) minus
+    par[0]. RELEASE_LANDING_DISTANCE: -1 until the bowling upper arm has passed the vertical
+    (its absolute angle theta_h below pi/2, measured in (-pi/2, 3pi/2]), then par[0] minus the
+    ball's predicted landing distance: the ball flies lower as the arm comes over, so the
+    predicted distance falls through the target.
+    """
     set_state(kd, sim, w, t, y)
-    return math.pi + w.fv[F_ASE] + w.q[Q_BOWLING_SHOULDER] - sim.release_angle
+    if sim.release_rule == RELEASE_LANDING_DISTANCE:
+        free_system(kd, w, x0, ball_on, sim.contact_on)
+        th = w.th[A_UPPER_ARM]
+        past = (th - 0.5 * math.pi + math.pi) % (2.0 * math.pi) - math.pi < 0.0
+        if not past:
+            return -1.0
+        b = kd.sc_i[2]
+        d = landing_distance(w.pos[b, 0], w.pos[b, 1], w.vel[b, 0], w.vel[b, 1],
+                             sim.release_par[1], sim.release_par[2])
+        return sim.release_par[0] - d
+    return math.pi + w.fv[F_ASE] + w.q[Q_BOWLING_SHOULDER] - sim.release_par[0]
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
@@ -323,25 +398,37 @@ def _imex_first_stage(sim, tab, k):
             k[0, i] = k[s - 1, i]
 
 
-def integrate_scratch(tab: Tableau, n: int):
-    """The scratch arrays integrate() works in (zeros): k [stages, n] (the stages' slopes),
-    v [8, n] (y, ynew, ytmp, err, yint, fprev, yprev and the state at release, y_rel),
-    c [3, 6] (x0, pen_prev, xprev), inside [6] (bool) and bounces [6] (int64)."""
-    return (np.zeros((tab.b.shape[0], n)), np.zeros((8, n)), np.zeros((3, 6)),
-            np.zeros(6, np.bool_), np.zeros(6, np.int64))
+def integrate_scratch(tab: Tableau, n: int) -> Scratch:
+    """The scratch arrays integrate() works in, for a state of n components (see Scratch)."""
+    return Scratch(np.zeros((tab.b.shape[0], n)), np.zeros((8, n)), np.zeros((3, 6)),
+                   np.zeros(6, np.bool_), np.zeros(6, np.int64))
 
 
 @njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
-def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, out_x0, out_ball,
-              max_steps, after_release, k, v, c, inside, bounces, muscles):
-    """Integrate from t = 0 until release (+ ``after_release`` s of free ball flight) or t_max.
+def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
+    """Integrate from t = 0 until release (+ ``st.after_release`` s of free ball flight) or
+    st.t_max (st: Settings).
 
-    Outputs are sampled at the times in out_t (cubic Hermite between steps); out_y, out_x0,
-    out_ball receive the state, touchdown positions and hand-ball spring flag there. k, v, c,
-    inside, bounces: integrate_scratch(tab, y0.shape[0]). Returns (status, t_end, n_out, n_rhs,
-    n_steps, n_rejected, t_release); the state at release is left in v[7] (NaN if none), the
-    number of take-offs of each contact point in bounces.
+    Outputs are sampled at the times in out.t (cubic Hermite between steps; out: Outputs).
+    scr: integrate_scratch(tab, y0.shape[0]). Returns (status, t_end, n_out, n_rhs, n_steps,
+    n_rejected, t_release); the state at release is left in scr.v[7] (NaN if none), the number
+    of take-offs of each contact point in scr.bounces.
     """
+    t_max = st.t_max
+    rtol = st.rtol
+    atol = st.atol
+    hmax = st.hmax
+    max_steps = st.max_steps
+    after_release = st.after_release
+    out_t = out.t
+    out_y = out.y
+    out_x0 = out.x0
+    out_ball = out.ball
+    k = scr.k
+    v = scr.v
+    c = scr.c
+    inside = scr.inside
+    bounces = scr.bounces
     n = y0.shape[0]
     s = tab.b.shape[0]
     y = v[0]
@@ -360,6 +447,8 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
     xprev = c[2]
     for i in range(6):
         x0[i] = np.nan
+        inside[i] = False
+        bounces[i] = 0
     # a plain (non-literal) boolean: numba would otherwise compile rhs, _step and assemble twice,
     # once for Literal[bool](True) and once for bool
     ball_on = n > 0
@@ -387,8 +476,8 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
         _put_x0(out_x0, n_out, x0)
         out_ball[n_out] = ball_on
         n_out += 1
-    g_prev = release_g(kd, sim, w, t, y) if sim.release_on else -1.0
-    h = min(h0, hmax)
+    g_prev = release_g(kd, sim, w, t, y, x0, ball_on) if sim.release_on else -1.0
+    h = min(st.h0, hmax)
     while True:
         if t >= t_stop - 1e-14:
             break
@@ -441,7 +530,7 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
             _imex_first_stage(sim, tab, k)
         released_now = False
         if sim.release_on and ball_on:
-            g = release_g(kd, sim, w, t, y)
+            g = release_g(kd, sim, w, t, y, x0, ball_on)
             if g_prev < 0.0 and g >= 0.0:
                 # locate the crossing on the Hermite interpolant, then step there exactly
                 lo = t_old
@@ -449,7 +538,7 @@ def integrate(kd, sim, w, tab, y0, t_max, rtol, atol, h0, hmax, out_t, out_y, ou
                 for _ in range(60):
                     mid = 0.5 * (lo + hi)
                     _hermite(t_old, yprev, fprev, t, y, k[0], mid, yint)
-                    if release_g(kd, sim, w, mid, yint) >= 0.0:
+                    if release_g(kd, sim, w, mid, yint, x0, ball_on) >= 0.0:
                         hi = mid
                     else:
                         lo = mid

@@ -1,0 +1,123 @@
+"""The summary observation of a run: the series the score functions and penalties read, sampled
+in compiled code (one right-hand side per output sample, no Python loop over the samples).
+
+``observe_summary`` returns a SimulationResult whose summary equals the full observation's
+(api._observe) and whose series are the subset listed in SUMMARY_SERIES; the full observation
+adds every point, the driving torques, energies and angular momentum.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from fastbowl.bowler import JOINTS
+from fastbowl.model import layout as L
+from fastbowl.muscles.layout import ANGLES as MUSCLE_ANGLE_ORDER
+from fastbowl.simulate import integrator as I
+from fastbowl.simulate.kernel import NQ, TRUNK, anatomical_angles
+
+#: public points whose position and velocity the summary observation keeps (+ "com")
+SUMMARY_POINTS = ("front_ankle", "ball", "bowling_wrist")
+_PTS = np.array([dict(L.PUBLIC_POINTS)[p] for p in SUMMARY_POINTS], np.int64)
+#: joints whose anatomical angle is reduced to [0, 2 pi) (they follow a trunk function)
+_WRAPPED = ("front_hip", "back_hip", "front_shoulder", "bowling_shoulder")
+SUMMARY_SERIES = ("time", "q", "u", "grf", "points", "velocities", "joint_angles")
+
+
+@njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
+def sample_states(kd, sim, w, times, ys, x0s, balls, dydt, muscles, pts, out_q, out_u, out_grf,
+                  out_pos, out_vel, out_com, out_ang):
+    """Evaluate each output sample i: full q, u [n, NQ]; ground reaction per contact point
+    [n, 6, 2]; positions and velocities of points pts [n, len(pts), 2]; COM position and
+    velocity [n, 4]; anatomical angles [n, 13] (muscles.layout.ANGLES order, unreduced)."""
+    nb = kd.body_i.shape[0]
+    mtot = 0.0
+    for b in range(nb):
+        mtot += kd.body_f[b, 0]
+    for i in range(times.shape[0]):
+        rhs_ok = I.rhs(kd, sim, w, times[i], ys[i], x0s[i], balls[i], dydt, 0.0, muscles)
+        if not rhs_ok:
+            pass  # the state is still observed: the kinematics do not need the solve
+        anatomical_angles(w)
+        for c in range(w.q.shape[0]):
+            out_q[i, c] = w.q[c]
+            out_u[i, c] = w.u[c]
+        for k in range(6):
+            out_grf[i, k, 0] = w.grf[k, 0]
+            out_grf[i, k, 1] = w.grf[k, 1]
+        for k in range(pts.shape[0]):
+            p = pts[k]
+            out_pos[i, k, 0] = w.pos[p, 0]
+            out_pos[i, k, 1] = w.pos[p, 1]
+            out_vel[i, k, 0] = w.vel[p, 0]
+            out_vel[i, k, 1] = w.vel[p, 1]
+        cx = 0.0
+        cy = 0.0
+        vx = 0.0
+        vy = 0.0
+        for b in range(nb):
+            p = kd.body_i[b, 0]
+            m = kd.body_f[b, 0]
+            cx += m * w.pos[p, 0]
+            cy += m * w.pos[p, 1]
+            vx += m * w.vel[p, 0]
+            vy += m * w.vel[p, 1]
+        out_com[i, 0] = cx / mtot
+        out_com[i, 1] = cy / mtot
+        out_com[i, 2] = vx / mtot
+        out_com[i, 3] = vy / mtot
+        for k in range(13):
+            out_ang[i, k] = w.ang[k]
+
+
+def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
+                    with_series: bool = True):
+    """Summary, penalty quantities and the SUMMARY_SERIES of a run (see the module docstring)."""
+    from fastbowl.simulate.api import SimulationResult, _summary
+    from fastbowl.simulate.penalties import penalties
+
+    n = times.size
+    q = np.zeros((n, NQ))
+    u = np.zeros((n, NQ))
+    grf_pts = np.zeros((n, 6, 2))
+    pos = np.zeros((n, _PTS.size, 2))
+    vel = np.zeros((n, _PTS.size, 2))
+    com = np.zeros((n, 4))
+    ang = np.zeros((n, 13))
+    if n:
+        sample_states(obs.ft, sim, w, np.ascontiguousarray(times), ys, x0s, balls,
+                      obs.dydt, obs.muscles, _PTS, q, u, grf_pts, pos, vel, com, ang)
+    grf = {f"{foot}_{pt}": grf_pts[:, k] for k, (_, foot, pt) in enumerate(L.CONTACTS)}
+    grf["front_total"] = grf["front_toe"] + grf["front_mtp"] + grf["front_heel"]
+    grf["back_total"] = grf["back_toe"] + grf["back_mtp"] + grf["back_heel"]
+    points = {p: pos[:, k] for k, p in enumerate(SUMMARY_POINTS)}
+    velocities = {p: vel[:, k] for k, p in enumerate(SUMMARY_POINTS)}
+    points["com"] = com[:, 0:2]
+    velocities["com"] = com[:, 2:4]
+    angles = {}
+    for k, name in enumerate(MUSCLE_ANGLE_ORDER):
+        a = ang[:, k]
+        angles[name] = a % (2 * math.pi) if name in _WRAPPED else a
+    angles = {j: angles[j] for j in JOINTS}
+    angles["trunk"] = q[:, TRUNK].copy()
+    summary = _summary(model, sim, w, info, times, ys, y0, velocities, grf, mode, obs)
+    res = SimulationResult(
+        time=times, q=q, u=u, points=points, velocities=velocities, grf=grf,
+        joint_angles=angles, joint_torques={}, energy={}, angular_momentum=np.zeros(0),
+        release_time=info["t_release"], summary=summary, model=model, mode=mode,
+        free=tuple(L.COORDS[c] for c in sim.free),
+        driven=tuple(L.COORDS[c] for c in sim.driven))
+    if n:
+        t_end = info["t_release"] if info["t_release"] is not None else info["t_end"]
+        summary["penalties"] = penalties(res, t_end)
+        summary["penalties_incurred"] = any(v > 0 for v in summary["penalties"].values())
+    if not with_series:
+        res = SimulationResult(
+            time=times[:0], q=q[:0], u=u[:0], points={}, velocities={}, grf={},
+            joint_angles={}, joint_torques={}, energy={}, angular_momentum=np.zeros(0),
+            release_time=info["t_release"], summary=summary, model=model, mode=mode,
+            free=res.free, driven=res.driven)
+    return res
