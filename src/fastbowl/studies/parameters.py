@@ -43,6 +43,11 @@ class Parameter:
     trial: int | None = None
     start: float | None = None
     source: str = ""
+    shared: tuple = ()   # further entries of the same argument that take the same value
+
+    @property
+    def indices(self) -> tuple:
+        return (self.index,) + tuple(self.shared)
 
     def __post_init__(self):
         if self.argument not in ARRAY_ARGUMENTS + SCALAR_ARGUMENTS:
@@ -120,7 +125,8 @@ class ParameterTable:
                 continue
             if p.argument not in out:
                 out[p.argument] = base[p.argument].copy()
-            out[p.argument][p.index] = x[i]
+            for idx in p.indices:
+                out[p.argument][idx] = x[i]
         return out
 
     def as_dict(self, x) -> dict[str, float]:
