@@ -8,7 +8,10 @@ reference simulation from front foot contact to ball release (both modes release
 shoulder reaches the bowler's release angle; torque mode is the matched trial, Appendix 11
 activations), integration only; the built-in bowler holds its front MTP locked (README), and
 simulate_torque_spring_mtp_ms is the same run with the thesis's 95868 Nm/rad MTP spring.
-sims_per_s_all_cores: angle-mode simulations per second with one process per core.
+run_overhead_ms / run_overhead_angle_ms: a prepared Simulator's run(observe="summary") wall time
+minus its integration (initial state, parameter set-up, the compiled summary observation and the
+penalty quantities). sims_per_s_all_cores / sims_per_s_all_cores_torque: angle- / torque-mode
+runs per second of prepared simulators, one process per core (each builds its Simulator once).
 Both wall and process-CPU medians are printed: on a shared machine the CPU figure is the
 steadier one.
 """
@@ -92,27 +95,39 @@ def _sim_ms(mode: str, runs: int, t_max: float | None, bowler=None):
     return statistics.median(wall), statistics.median(cpu), rhs, released, t_end
 
 
-_BOWLER = None
+def _overhead_ms(mode: str, runs: int):
+    """Median of run(observe="summary") wall minus its integration wall, ms."""
+    from fastbowl.simulate.simulator import Simulator
+
+    sim = Simulator("felton2014", mode)
+    sim.run()
+    over = []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        r = sim.run()
+        over.append((time.perf_counter() - t0 - r.summary["wall_time_s"]) * 1e3)
+    return statistics.median(over)
 
 
-def _one(_):
-    # a study loads its bowler once and simulates it many times: so does each worker here
-    global _BOWLER
-    from fastbowl.bowler import load_bowler
-    from fastbowl.simulate import simulate
-
-    if _BOWLER is None:
-        _BOWLER = load_bowler("felton2014")
-    return simulate(_BOWLER, "angle", observe=False).summary["released"]
+_SIM = {}
 
 
-def _throughput(n: int) -> float:
+def _one(mode):
+    # a study prepares its simulator once and runs it many times: so does each worker here
+    from fastbowl.simulate.simulator import Simulator
+
+    if mode not in _SIM:
+        _SIM[mode] = Simulator("felton2014", mode)
+    return _SIM[mode].run().summary["released"]
+
+
+def _throughput(n: int, mode: str) -> float:
     ctx = mp.get_context("fork")
     procs = os.cpu_count() or 1
     with ctx.Pool(procs) as pool:
-        pool.map(_one, range(procs))  # warm each worker
+        pool.map(_one, [mode] * procs)  # warm each worker
         t0 = time.perf_counter()
-        pool.map(_one, range(n))
+        pool.map(_one, [mode] * n, chunksize=1)
         return n / (time.perf_counter() - t0)
 
 
@@ -147,7 +162,10 @@ def main() -> None:
         "simulate_torque_spring_mtp_rhs_evaluations": s_rhs,
         "simulated_duration_angle_s": a_t,
         "simulated_duration_torque_s": t_t,
-        "sims_per_s_all_cores": round(_throughput(4 * (os.cpu_count() or 1)), 2),
+        "run_overhead_ms": round(_overhead_ms("torque", args.runs), 3),
+        "run_overhead_angle_ms": round(_overhead_ms("angle", args.runs), 3),
+        "sims_per_s_all_cores": round(_throughput(8 * (os.cpu_count() or 1), "angle"), 2),
+        "sims_per_s_all_cores_torque": round(_throughput(8 * (os.cpu_count() or 1), "torque"), 2),
         "first_simulation_s_incl_import_and_jit_load": round(first, 2),
         "runs": args.runs,
         "cpu_count": os.cpu_count(),
