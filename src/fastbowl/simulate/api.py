@@ -399,16 +399,15 @@ def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs):
     released = info["t_release"] is not None
     t_end = info["t_release"] if released else info["t_end"]
     y_end = info["y_release"] if released else (ys[-1] if len(ys) else y0)
-    # state at release (or at the end): COM and ball velocity, impulse (quadrature states)
-    x0 = np.full(6, np.nan)
-    _sample(obs, sim, w, 0.0, y0, x0, True)
-    v_ffc = (mass[:, None] * w.vel[kd.body_point]).sum(0) / M_tot
+    # state at FFC and at release (or at the end): COM and ball velocity (one compiled call),
+    # impulse (quadrature states)
+    from fastbowl.simulate.observe import state_kinematics
+
     ok = bool(np.all(np.isfinite(y_end)))
+    com, p_ball, v_ball = state_kinematics(obs, sim, w, [0.0, t_end], [y0, y_end if ok else y0])
+    v_ffc = com[0, 2:4]
     if ok:
-        _sample(obs, sim, w, t_end, y_end, x0, True)
-        v_end = (mass[:, None] * w.vel[kd.body_point]).sum(0) / M_tot
-        v_ball = w.vel[kd.ball_pt].copy()
-        p_ball = w.pos[kd.ball_pt].copy()
+        v_end, p_ball, v_ball = com[1, 2:4], p_ball[1], v_ball[1]
     else:
         v_end = np.full(2, np.nan)
         v_ball = np.full(2, np.nan)

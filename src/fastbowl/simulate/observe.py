@@ -73,6 +73,23 @@ def sample_states(kd, sim, w, times, ys, x0s, balls, dydt, muscles, pts, out_q, 
             out_ang[i, k] = w.ang[k]
 
 
+def state_kinematics(obs, sim, w, times, ys):
+    """COM [k, 4] (x, y, vx, vy) and ball position and velocity [k, 2] at k states (hand-ball
+    springs on, no contact history): what the summary reads at FFC and at release."""
+    times = np.ascontiguousarray(times, dtype=float)
+    ys = np.ascontiguousarray(np.array(ys, dtype=float))
+    k = times.size
+    q = np.zeros((k, NQ))
+    pos = np.zeros((k, _PTS.size, 2))
+    vel = np.zeros((k, _PTS.size, 2))
+    com = np.zeros((k, 4))
+    sample_states(obs.ft, sim, w, times, ys, np.full((k, 6), np.nan), np.ones(k, np.bool_),
+                  obs.dydt, obs.muscles, _PTS, q, np.zeros((k, NQ)), np.zeros((k, 6, 2)), pos,
+                  vel, com, np.zeros((k, 13)))
+    ib = SUMMARY_POINTS.index("ball")
+    return com, pos[:, ib], vel[:, ib]
+
+
 def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
                     with_series: bool = True):
     """Summary, penalty quantities and the SUMMARY_SERIES of a run (see the module docstring)."""
