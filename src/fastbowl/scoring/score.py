@@ -148,7 +148,8 @@ def score(result, against: Recording | Targets, kind: str = "determination", *,
         raise TypeError(f"score against a Recording or Targets, not {type(against).__name__}")
     table = penalty_table if penalty_table is not None else (
         determination_table() if kind == "determination" else matching_table())
-    quantities = penalty_quantities(result)
+    # an empty table (a caller that weighs nothing) needs no quantities: skip computing them
+    quantities = penalty_quantities(result) if len(table) else {}
     total, per = apply_penalties(quantities, table)
     pos, vb = rel["ball_position"], rel["ball_velocity"]
     try:
