@@ -79,3 +79,9 @@ def test_defined_score_uses_only_the_components_given():
     assert used == ["S2_com_percent", "S4_ball_percent"]
     with pytest.raises(ValueError):
         C.defined_score(dict.fromkeys(C.COMPONENTS))
+
+
+def test_the_kinematic_scores_follow_each_chapters_definition():
+    # Table 7.2: mean of 4.2, 0.9, 2.3 -> 2.5; Table 8.3: RMS of 0.06, 0.67, 0.03, 0.19, 1.81 -> 0.87
+    assert round(C.kinematic_score_determination(4.2, 0.9, 2.3), 1) == 2.5
+    assert round(C.kinematic_score_matching(0.06, 0.67, 0.03, 0.19, 1.81), 2) == 0.87

@@ -5,6 +5,7 @@ docs/scoring.md."""
 from fastbowl.scoring.ballistics import landing_distance, velocity_for_landing
 from fastbowl.scoring.components import (COMPONENTS, DETERMINATION_COMPONENTS, MATCHING_COMPONENTS,
                                          combine, defined_score, determination_score,
+                                         kinematic_score_determination, kinematic_score_matching,
                                          matching_score, rms, s1_force, s2_com, s3_trunk, s4_ball,
                                          s4_ball_speed, s5_time, s6_joints, trials_score)
 from fastbowl.scoring.penalties import (PenaltyRule, angular_velocity_peaks, apply_penalties,
@@ -18,7 +19,8 @@ from fastbowl.scoring.timebase import resample, resample_angle, window, window_e
 __all__ = [
     "COMPONENTS", "DETERMINATION_COMPONENTS", "MATCHING_COMPONENTS", "PenaltyRule", "Recording",
     "TARGET_KEYS", "Targets", "angular_velocity_peaks", "apply_penalties", "combine",
-    "defined_score", "determination_score", "determination_table", "landing_distance",
+    "defined_score", "determination_score", "determination_table", "kinematic_score_determination",
+    "kinematic_score_matching", "landing_distance",
     "matching_score", "matching_table", "optimisation_table", "penalty_quantities",
     "read_recording", "read_targets", "release_state", "resample", "resample_angle", "rms",
     "s1_force", "s2_com", "s3_trunk", "s4_ball", "s4_ball_speed", "s5_time", "s6_joints", "score",

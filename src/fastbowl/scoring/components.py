@@ -130,3 +130,15 @@ def defined_score(components: Mapping[str, float | None]) -> tuple[float, list[s
     """
     used = [k for k, v in components.items() if v is not None]
     return combine(components[k] for k in used), used
+
+
+def kinematic_score_determination(s2: float, s3: float, s4: float) -> float:
+    """Chapter 7's "kinematic score" (%): the arithmetic mean of S2, S3, S4 (Table 7.2's 2.5 from
+    4.2, 0.9, 2.3; section 7.4)."""
+    return float((s2 + s3 + s4) / 3.0)
+
+
+def kinematic_score_matching(s2: float, s3: float, s4: float, s5: float, s6: float) -> float:
+    """Chapter 8's "kinematic score" (%): the RMS of S2..S6 (Table 8.3's 0.87; section 8.4).
+    The two chapters define it differently; each function follows its chapter."""
+    return combine((s2, s3, s4, s5, s6))
