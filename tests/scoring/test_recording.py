@@ -10,7 +10,7 @@ import shutil
 import numpy as np
 import pytest
 
-from conftest import PRE
+from scoring_fakes import PRE
 from fastbowl.bowler import TORQUE_JOINTS
 from fastbowl.errors import InputError
 from fastbowl.performance.folder import read_table

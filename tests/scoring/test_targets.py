@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import fake_result
+from scoring_fakes import fake_result
 from fastbowl.errors import InputError
 from fastbowl.scoring import landing_distance, read_targets, score
 

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import fake_result
+from scoring_fakes import fake_result
 from fastbowl.scoring import Recording, score
 from fastbowl.scoring.components import angle_difference
 from fastbowl.scoring.timebase import resample, resample_angle, window, window_end
