@@ -12,20 +12,28 @@ from __future__ import annotations
 
 import math
 
+from fastbowl.simulate import ballistics as _law
+
 
 def flight_time(height: float, vy: float, g: float = -9.81) -> float:
-    """Time (s) from release at ``height`` above the ground with vertical velocity ``vy`` to y = 0."""
+    """Time (s) from release at ``height`` above the ground with vertical velocity ``vy`` to y = 0
+    (the law: fastbowl.simulate.ballistics)."""
     if g >= 0:
         raise ValueError("gravity must be negative (y up)")
     if height < 0:
         raise ValueError(f"release {height} m below the ground")
-    return (-vy - math.sqrt(vy * vy - 2.0 * g * height)) / g
+    return _law.flight_time(height, vy, -g)
 
 
 def landing_distance(position, velocity, g: float = -9.81, ground: float = 0.0) -> float:
     """Horizontal distance (m) the ball travels from the release point ``position`` [x, y] with
     ``velocity`` [vx, vy] until it reaches y = ``ground``."""
-    return float(velocity[0]) * flight_time(float(position[1]) - ground, float(velocity[1]), g)
+    if g >= 0:
+        raise ValueError("gravity must be negative (y up)")
+    if float(position[1]) < ground:
+        raise ValueError(f"release {position[1]} m below the ground")
+    return float(_law.landing_distance(float(position[0]), float(position[1]), float(velocity[0]),
+                                       float(velocity[1]), ground, -g))
 
 
 def velocity_for_landing(speed: float, distance: float, height: float, g: float = -9.81) -> tuple[float, float]:

@@ -23,6 +23,7 @@ import numpy as np
 from numba import njit
 
 from fastbowl.model import layout as L
+from fastbowl.simulate import ballistics
 from fastbowl.muscles.model import joint_torques_stage
 from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, envelope_cholesky_solve,
                                       fill_driven, free_system, trunk_functions)
@@ -228,15 +229,8 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg, muscles):
     return ok
 
 
-@njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
-def landing_distance(x, y, vx, vy, ground, g):
-    """Horizontal travel (m) of a ball released at (x, y) m with velocity (vx, vy) m/s until it
-    falls to height ``ground``: drag-free flight, gravity magnitude g (m/s^2)."""
-    h = y - ground
-    disc = vy * vy + 2.0 * g * h
-    if disc < 0.0:
-        return 0.0
-    return vx * (vy + math.sqrt(disc)) / g
+#: the drag-free landing distance (simulate/ballistics.py)
+landing_distance = ballistics.landing_distance
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
