@@ -182,3 +182,79 @@ def write_figures(result, folder: Path) -> list[Path]:
         animation(result, folder / "delivery.gif")
         out.append(folder / "delivery.gif")
     return out
+
+
+# ---- comparisons of several runs (the thesis's Figures 9.1-9.4: baseline dashed, optimum solid) ----
+
+def _styles(n):
+    """Line style per run: the first (the baseline) dashed grey, the others solid in colour."""
+    colours = ("0.35", "tab:blue", "tab:red", "tab:green", "tab:purple", "tab:brown")
+    return [("--" if k == 0 else "-", colours[k % len(colours)]) for k in range(n)]
+
+
+def compare_joint_angles(results, labels, path) -> None:
+    """Joint angles of several runs, one small plot per joint, each run up to its release."""
+    plt = _plt()
+    names = ["trunk"] + [j for j in results[0].joint_angles if j != "trunk"]
+    cols = 4
+    rows = math.ceil(len(names) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.2 * rows), sharex=True)
+    axes = np.atleast_1d(axes).ravel()
+    for r, lab, (ls, c) in zip(results, labels, _styles(len(results))):
+        n_end = _end_index(r)
+        t = 1000 * r.time[:n_end]
+        for ax, j in zip(axes, names):
+            if j in r.joint_angles:
+                ax.plot(t, np.degrees(r.joint_angles[j][:n_end]), ls, color=c, lw=1.2, label=lab)
+    for ax, j in zip(axes, names):
+        ax.set_title(j.replace("_", " "), fontsize=9)
+        ax.tick_params(labelsize=8)
+        ax.ticklabel_format(axis="y", useOffset=False)
+    for ax in axes[len(names):]:
+        ax.axis("off")
+    for ax in axes[-cols:]:
+        ax.set_xlabel("time (ms)", fontsize=8)
+    axes[0].legend(fontsize=7)
+    fig.suptitle("joint angles (deg, thesis anatomical convention)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def compare_ground_reaction(results, labels, path) -> None:
+    """Front-foot total horizontal and vertical ground reaction force of several runs."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.2), sharex=True)
+    for r, lab, (ls, c) in zip(results, labels, _styles(len(results))):
+        n_end = _end_index(r)
+        t = 1000 * r.time[:n_end]
+        for k, ax in enumerate(axes):
+            ax.plot(t, r.grf["front_total"][:n_end, k], ls, color=c, lw=1.4, label=lab)
+    for ax, comp in zip(axes, ("horizontal", "vertical")):
+        ax.set_title(f"front foot {comp} force", fontsize=10)
+        ax.set_xlabel("time (ms)")
+        ax.set_ylabel("N")
+    axes[1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def runup_curve(com_vx, ball_speed, path, optimum=None, thesis_optimum=None) -> None:
+    """Ball release speed against horizontal COM velocity at FFC (the thesis's Figure 9.14)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5.5, 3.4))
+    order = np.argsort(com_vx)
+    ax.plot(np.asarray(com_vx)[order], np.asarray(ball_speed)[order], "o-", color="tab:blue",
+            label="fastbowl")
+    if optimum is not None:
+        ax.axvline(optimum, color="tab:blue", ls=":", lw=1, label=f"optimum {optimum:.2f} m/s")
+    if thesis_optimum is not None:
+        ax.axvline(thesis_optimum, color="0.4", ls="--", lw=1,
+                   label=f"thesis optimum {thesis_optimum:.1f} m/s")
+    ax.set_xlabel("horizontal COM velocity at FFC (m/s)")
+    ax.set_ylabel("ball release speed (m/s)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
