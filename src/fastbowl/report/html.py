@@ -67,8 +67,10 @@ def fmt(v, nd: int = 2) -> str:
     return esc(v)
 
 
-def printed(v) -> str:
-    """A thesis value as printed (no padding with zeros it did not print)."""
+def printed(v, nd: int | None = None) -> str:
+    """A thesis value to the decimals its table prints (``nd``), or as stored."""
+    if nd is not None:
+        return fmt(v, nd)
     if isinstance(v, float):
         return f"{v:g}".replace("-", "\u2212")
     if isinstance(v, (list, tuple)):
@@ -76,9 +78,10 @@ def printed(v) -> str:
     return fmt(v)
 
 
-def beside(v, th, nd: int = 2) -> str:
+def beside(v, th, nd: int = 2, th_nd: int | None = None) -> str:
     """fastbowl's value with the thesis's beside it (grey), where the thesis prints one."""
-    return fmt(v, nd) + (f' <span class="thesis">{printed(th)}</span>' if th is not None else "")
+    th_nd = nd if th_nd is None else th_nd
+    return fmt(v, nd) + (f' <span class="thesis">{printed(th, th_nd)}</span>' if th is not None else "")
 
 
 def table(headers, rows, numeric_from: int = 1) -> str:
@@ -103,12 +106,21 @@ def draw(fn, *args, **kw) -> bytes:
     return buf.getvalue()
 
 
-def penalties_html(pen, incurred) -> str:
-    """A penalty table (name -> amount) with the incurred flag; tolerant of null and of lists."""
-    flag = ("" if incurred is None else
+def penalties_html(pen, incurred, table_expected: bool = True) -> str:
+    """A penalty table (name -> amount, or group -> name -> amount) with the incurred flag;
+    tolerant of null. ``table_expected`` False: the folder records only the flag."""
+    flag = (f"<p>penalties incurred: {NOT_RECORDED}</p>" if incurred is None else
             f'<p>penalties incurred: <span class="{"bad" if incurred else "ok"}">{fmt(bool(incurred))}</span></p>')
     if pen is None:
-        return flag + f"<p>penalties: {NOT_RECORDED}</p>"
+        return flag + (f"<p>penalties: {NOT_RECORDED}</p>" if table_expected else "")
+    if isinstance(pen, dict) and any(isinstance(v, dict) or v is None for v in pen.values()):
+        flat = {}
+        for group, sub in pen.items():
+            if isinstance(sub, dict):
+                flat.update({f"{group}: {k}": v for k, v in sub.items()} if sub else {f"{group}": "none"})
+            else:
+                flat[str(group)] = sub
+        pen = flat
     if isinstance(pen, dict):
         if not pen:
             return flag + "<p>penalties: none</p>"

@@ -62,7 +62,7 @@ def summary_table(s: dict) -> str:
             cell = fmt(v, nd)
         th = trial_1.get(key)
         rows.append([esc(name), cell, esc(unit),
-                     f'{printed(th[0])} <span class="src">{esc(th[1])}</span>' if th else ""])
+                     f'{printed(th[0], th[2])} <span class="src">{esc(th[1])}</span>' if th else ""])
     v = s.get("ball_release_velocity_mps")
     if isinstance(v, list) and len(v) == 2 and all(_num(x) for x in v):
         rows.insert(5, ["ball release angle below horizontal",
@@ -123,7 +123,7 @@ def _extra_figures(f: OutputFolder, anim_id: str, captions: dict) -> str:
 
 def _score_row(obj, th_row):
     obj = obj or {}
-    return [beside(obj.get(k), th_row[i] if th_row else None, 1 if k != "S3_trunk_deg" else 2)
+    return [beside(obj.get(k), th_row[i] if th_row else None, 1)   # Tables 7.2/7.4 print 1 decimal
             for i, k in enumerate(thesis.DETERMINE_COMPONENTS)]
 
 
@@ -181,21 +181,21 @@ def match_section(f: OutputFolder, anim_id: str) -> str:
     comp = d.get("components") or {}
     th = thesis.TABLE_8_3
     rows = [[esc(name), fmt(comp.get(k), 2) if comp.get(k) is not None else NOT_COMPUTED,
-             printed(th["components"][k])] for k, name in MATCH_ROWS]
-    rows.append(["<b>score (%)</b>", fmt(d.get("score_percent"), 2), printed(th["score_percent"])])
+             printed(th["components"][k], 2)] for k, name in MATCH_ROWS]
+    rows.append(["<b>score (%)</b>", fmt(d.get("score_percent"), 2), printed(th["score_percent"], 2)])
     out = (f"<h3>Score (Table 8.3 layout)</h3>"
            + table(["component", "fastbowl", f"thesis ({th['source']})"], rows))
     jr = d.get("joint_rms_deg") or {}
     t4 = thesis.TABLE_8_4
     rows = [[esc(j.replace("_", " ")), fmt(jr.get(j), 2) if jr.get(j) is not None else NOT_COMPUTED,
-             printed(v)] for j, v in t4["joint_rms_deg"].items()]
+             printed(v, 2)] for j, v in t4["joint_rms_deg"].items()]
     vals = [jr.get(j) for j in t4["joint_rms_deg"]]
     rms = math.sqrt(sum(v * v for v in vals) / len(vals)) if all(_num(v) for v in vals) else None
-    rows.append(["<b>RMS</b>", fmt(rms, 2) if rms is not None else NOT_COMPUTED, printed(t4["rms_deg"])])
+    rows.append(["<b>RMS</b>", fmt(rms, 2) if rms is not None else NOT_COMPUTED, printed(t4["rms_deg"], 2)])
     out += (f"<h3>Joint-angle RMS differences (Table 8.4 layout)</h3>"
             + table(["joint", "fastbowl (deg)", f"thesis ({t4['source']}, deg)"], rows))
     rel = [["ball release speed", fmt(d.get("ball_release_speed_mps"), 2), "m/s",
-            printed(thesis.TRIAL_1["ball_release_speed_mps"][0])],
+            printed(thesis.TRIAL_1["ball_release_speed_mps"][0], 1)],
            ["ball release velocity", fmt(d.get("ball_release_velocity_mps"), 2), "m/s", ""],
            ["landing distance from release", fmt(d.get("landing_distance_m"), 2), "m",
             '<span class="nr">not printed</span>']]
@@ -226,15 +226,15 @@ def study_rows(folders) -> list:
         th = _thesis_study(d)
         if d.get("study") == "runup":
             rows.append([esc(d.get("study")),
-                         beside(d.get("baseline_ball_speed_mps"), None),
-                         beside(d.get("optimised_ball_speed_mps"), None)
-                         + f" at {beside(d.get('optimum_com_vx_mps'), th.get('optimum_com_vx_mps'))} m/s",
+                         beside(d.get("baseline_ball_speed_mps"), None, 1),
+                         beside(d.get("optimised_ball_speed_mps"), None, 1)
+                         + f" at {beside(d.get('optimum_com_vx_mps'), th.get('optimum_com_vx_mps'), 2, 1)} m/s",
                          beside(d.get("improvement_percent"), th.get("improvement_percent"), 1),
                          esc(th.get("source", ""))])
         else:
             rows.append([esc(d.get("study")),
-                         beside(d.get("baseline_ball_speed_mps"), th.get("baseline_ball_speed_mps"), 1),
-                         beside(d.get("optimised_ball_speed_mps"), th.get("optimised_ball_speed_mps"), 1),
+                         beside(d.get("baseline_ball_speed_mps"), th.get("baseline_ball_speed_mps"), 2, 1),
+                         beside(d.get("optimised_ball_speed_mps"), th.get("optimised_ball_speed_mps"), 2, 1),
                          beside(d.get("improvement_percent"), th.get("improvement_percent"), 1),
                          esc(th.get("source", ""))])
     return rows
@@ -275,22 +275,24 @@ def study_section(f: OutputFolder, anim_id: str) -> str:
     speeds = d.get("speeds")
     if d.get("study") == "runup" or speeds:
         th = _thesis_study(d)
-        pts = [(s.get("com_vx_mps"), s.get("ball_speed_mps")) for s in (speeds or []) if isinstance(s, dict)]
-        pts = [(x, y) for x, y in pts if _num(x) and _num(y)]
+        rec = [(s.get("com_vx_mps"), s.get("ball_speed_mps")) for s in (speeds or []) if isinstance(s, dict)]
+        pts = [(x, y) for x, y in rec if _num(x) and _num(y)]
         out += "<h3>Ball speed against run-up speed (Figure 9.14)</h3>"
-        if pts:
+        if rec:
             out += table(["horizontal COM velocity at FFC (m/s)", "ball release speed (m/s)"],
-                         [[fmt(x, 2), fmt(y, 2)] for x, y in pts], numeric_from=0)
+                         [[fmt(x, 2), fmt(y, 2)] for x, y in rec], numeric_from=0)
+        if pts:
             opt = d.get("optimum_com_vx_mps")
             out += png_figure(draw(figures.runup_curve, [p[0] for p in pts], [p[1] for p in pts],
                                    optimum=opt if _num(opt) else None,
                                    thesis_optimum=th.get("optimum_com_vx_mps")),
                               "runup curve", "ball release speed (m/s) against horizontal COM velocity "
                               "at FFC (m/s), cf. Figure 9.14")
-        else:
+        if not rec:
             out += f"<p>speeds: {NOT_RECORDED}</p>"
     cv = d.get("constraint_violations")
-    out += "<h3>Penalties and constraints (9.2.1)</h3>" + penalties_html(None, d.get("penalties_incurred"))
+    out += "<h3>Penalties and constraints (9.2.1)</h3>" + penalties_html(None, d.get("penalties_incurred"),
+                                                                       table_expected=False)
     out += ("<p>constraint violations: " + (NOT_RECORDED if cv is None else
             ("none" if not cv else fmt(cv, 3))) + "</p>")
     out += _extra_figures(f, anim_id, {})
@@ -325,10 +327,13 @@ def comparison(folders) -> str:
     rows = []
     for f in folders:
         speed, score, pen = _headline(f)
-        rows.append([esc(f.label), esc(f.kind), fmt(speed, 2), fmt(score, 2), fmt(pen)])
+        gain = f.data.get("improvement_percent") if f.kind == "study" else None
+        rows.append([esc(f.label), esc(f.kind), "" if f.kind == "determine" else fmt(speed, 2),
+                     fmt(score, 2) if f.kind in ("determine", "match") else "",
+                     fmt(gain, 1) if f.kind == "study" else "", fmt(pen)])
     out = ("<section id=\"comparison\"><h2>Comparison</h2>"
-           + table(["folder", "kind", "ball release speed (m/s)", "score (%)", "penalties incurred"],
-                   rows, numeric_from=2))
+           + table(["folder", "kind", "ball release speed (m/s)", "score (%)", "improvement (%)",
+                    "penalties incurred"], rows, numeric_from=2))
     studies = [f for f in folders if f.kind == "study"]
     if len(studies) > 1:
         out += "<h3>Chapter 9 side by side (thesis values in grey)</h3>" + table(STUDY_HEAD, study_rows(studies))

@@ -74,9 +74,10 @@ CHAPTERS = {
     "study": "chapter 9 (Figures 9.1-9.5, 9.14, 9.15; Table 9.1)",
 }
 
-#: The matched delivery (trial 1) of the thesis's bowler: shown beside a simulate run of felton2014.
+#: The matched delivery (trial 1) of the thesis's bowler, shown beside a simulate run of felton2014:
+#: key -> (value, source, decimals printed).
 TRIAL_1 = {
-    "ball_release_speed_mps": (35.3, "Section 9.2"),
-    "com_velocity_ffc_mps": ((5.28, -1.41), "Appendix 11 (matched)"),
-    "com_velocity_release_mps": ((2.99, 0.50), "Table 5.4 (recorded)"),
+    "ball_release_speed_mps": (35.3, "Section 9.2", 1),
+    "com_velocity_ffc_mps": ((5.28, -1.41), "Appendix 11 (matched)", 2),
+    "com_velocity_release_mps": ((2.99, 0.50), "Table 5.4 (recorded)", 2),
 }
