@@ -53,7 +53,8 @@ MEASURE_JS = r"""
     }
     out.push(rec);
   });
-  return JSON.stringify({figures: out, title: document.title,
+  var labels = Array.prototype.map.call(document.querySelectorAll(".fb-anim-t"), function (e) { return e.textContent; });
+  return JSON.stringify({figures: out, title: document.title, anim_labels: labels,
                          scripts_with_src: document.querySelectorAll("script[src]").length,
                          links: document.querySelectorAll("link[href]").length});
 })()
