@@ -236,3 +236,34 @@ def open_page(path: str | Path, *, binary: str | None = None, width: int = 1280,
         elif meth == "Network.loadingFailed":
             rep.failed.append((p.get("requestId"), p.get("errorText")))
     return rep
+
+
+def main(argv=None) -> int:
+    """``python -m fastbowl.report.browser REPORT.html [--screenshot PNG]``: check a page as the
+    browser test does and print what was found; optionally save a full-page screenshot."""
+    import argparse
+    import sys
+
+    p = argparse.ArgumentParser(prog="python -m fastbowl.report.browser", description=main.__doc__)
+    p.add_argument("html")
+    p.add_argument("--screenshot", metavar="PNG")
+    p.add_argument("--width", type=int, default=1280)
+    args = p.parse_args(argv)
+    rep = open_page(args.html, width=args.width, screenshot=bool(args.screenshot))
+    outside = [u for u in rep.requests if u != rep.url and not u.startswith("data:")]
+    blank = [f["name"] for f in rep.figures if not f.get("ink")]
+    print(f"loaded: {rep.loaded}; figures: {len(rep.figures)} ({len(blank)} blank); "
+          f"console errors: {len(rep.errors())}; requests leaving the file: {len(outside)}")
+    for e in rep.errors():
+        print(f"  error: {e}")
+    for u in outside:
+        print(f"  request: {u}")
+    if args.screenshot:
+        Path(args.screenshot).write_bytes(rep.screenshot)
+        print(f"wrote {args.screenshot}")
+    ok = rep.loaded and not rep.errors() and not outside and not blank
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
