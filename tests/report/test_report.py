@@ -194,3 +194,25 @@ def test_same_folders_same_page(fixture_folders):
     a, b = build_report(f), build_report(f)
     strip = lambda s: re.sub(r"on \d{4}-\d\d-\d\d \d\d:\d\d UTC", "", s)
     assert strip(a) == strip(b)
+
+
+def test_wrong_types_render(tmp_path):
+    """Keys of an unexpected type are shown as recorded (or not recorded), never a crash."""
+    cases = {"determine.json": {"trials": {"a": 1}, "evaluation": 3, "parameters": [1, 2],
+                                "bounds": "x", "score_percent": "high"},
+             "match.json": {"components": [1], "joint_rms_deg": 2, "penalties": [1, 2]},
+             "study.json": {"study": 5, "speeds": {"a": 1}, "technique": [1, 2], "thesis": [1],
+                            "constraint_violations": [{"x": 1}]}}
+    folders = []
+    for name, data in cases.items():
+        d = tmp_path / name.split(".")[0]
+        d.mkdir()
+        (d / name).write_text(json.dumps(data))
+        folders.append(d)
+    text = report(tmp_path, *folders)
+    assert "high" in text and "not computed" in text
+
+
+def test_out_is_a_folder(tmp_path, fixture_folders, capsys):
+    assert main(["report", str(fixture_folders["match"]), "--out", str(tmp_path)]) == 2
+    assert "--out is a folder" in capsys.readouterr().err

@@ -228,6 +228,10 @@ def build_report(folders: list[OutputFolder], argv: list[str] | None = None) -> 
 
 def write_report(paths, out, argv: list[str] | None = None) -> Path:
     """Read and check every folder, build the page, and write it to ``out`` all-or-nothing."""
+    from fastbowl.errors import InputError
+
+    if Path(out).is_dir():
+        raise InputError(str(out), None, "--out is a folder: give the HTML file to write")
     folders = [read_folder(p) for p in paths]
     text = build_report(folders, argv)
     atomic_write_text(out, text)

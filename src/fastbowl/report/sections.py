@@ -22,6 +22,11 @@ def _num(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+def _dict(v) -> dict:
+    """A nested object, or {} for null or a value of the wrong type (shown as not recorded)."""
+    return v if isinstance(v, dict) else {}
+
+
 def _other_keys(data: dict, known) -> str:
     rest = {k: v for k, v in data.items() if k not in known}
     if not rest:
@@ -133,7 +138,7 @@ DET_HEAD = ["trial", "S1 force (%)", "S2 COM velocity (%)", "S3 trunk angle (deg
 
 def determine_section(f: OutputFolder, anim_id: str) -> str:
     d = f.data
-    trials = d.get("trials") or []
+    trials = [_dict(t) for t in d.get("trials")] if isinstance(d.get("trials"), list) else []
     th = thesis.TABLE_7_2["rows"]
     rows = []
     for i, t in enumerate(trials):
@@ -149,8 +154,8 @@ def determine_section(f: OutputFolder, anim_id: str) -> str:
     out = (f"<h3>Scores (Table 7.2 layout)</h3><p>Thesis values in grey ({thesis.TABLE_7_2['source']}; "
            "the combined score P is the mean of the trials' scores).</p>" + table(DET_HEAD, rows))
     ev = d.get("evaluation")
-    out += f"<h3>Evaluation trial (Table 7.4 layout)</h3>"
-    if ev is None:
+    out += "<h3>Evaluation trial (Table 7.4 layout)</h3>"
+    if not isinstance(ev, dict):
         out += f"<p>evaluation: {NOT_RECORDED} (no --evaluate trial)</p>"
     else:
         out += table(DET_HEAD, [[esc(ev.get("trial") or "evaluation")]
@@ -158,7 +163,7 @@ def determine_section(f: OutputFolder, anim_id: str) -> str:
     out += "<h3>Penalties</h3>" + penalties_html(None if not trials else
                                                  {(t or {}).get("trial") or f"trial {i + 1}": (t or {}).get("penalties")
                                                   for i, t in enumerate(trials)}, d.get("penalties_incurred"))
-    out += "<h3>Determined parameters</h3>" + parameters_html(d.get("parameters"), d.get("bounds"))
+    out += "<h3>Determined parameters</h3>" + parameters_html(_dict(d.get("parameters")), _dict(d.get("bounds")))
     out += _extra_figures(f, anim_id, {})
     return out + _other_keys(d, {"score_percent", "trials", "evaluation", "parameters", "bounds",
                                  "penalties_incurred", "evaluations", "seed", "method",
@@ -178,14 +183,14 @@ MATCH_ROWS = (("S1_force_percent", "S1 ground reaction force (%)"),
 
 def match_section(f: OutputFolder, anim_id: str) -> str:
     d = f.data
-    comp = d.get("components") or {}
+    comp = _dict(d.get("components"))
     th = thesis.TABLE_8_3
     rows = [[esc(name), fmt(comp.get(k), 2) if comp.get(k) is not None else NOT_COMPUTED,
              printed(th["components"][k], 2)] for k, name in MATCH_ROWS]
     rows.append(["<b>score (%)</b>", fmt(d.get("score_percent"), 2), printed(th["score_percent"], 2)])
     out = (f"<h3>Score (Table 8.3 layout)</h3>"
            + table(["component", "fastbowl", f"thesis ({th['source']})"], rows))
-    jr = d.get("joint_rms_deg") or {}
+    jr = _dict(d.get("joint_rms_deg"))
     t4 = thesis.TABLE_8_4
     rows = [[esc(j.replace("_", " ")), fmt(jr.get(j), 2) if jr.get(j) is not None else NOT_COMPUTED,
              printed(v, 2)] for j, v in t4["joint_rms_deg"].items()]
@@ -201,7 +206,7 @@ def match_section(f: OutputFolder, anim_id: str) -> str:
             '<span class="nr">not printed</span>']]
     out += "<h3>Release</h3>" + table(["quantity", "fastbowl", "unit", "thesis"], rel)
     out += "<h3>Penalties</h3>" + penalties_html(d.get("penalties"), d.get("penalties_incurred"))
-    out += "<h3>Matched parameters</h3>" + parameters_html(d.get("parameters"), d.get("bounds"))
+    out += "<h3>Matched parameters</h3>" + parameters_html(_dict(d.get("parameters")), _dict(d.get("bounds")))
     out += _extra_figures(f, anim_id, {})
     return out + _other_keys(d, {"score_percent", "components", "joint_rms_deg", "penalties",
                                  "penalties_incurred", "ball_release_speed_mps",
