@@ -149,7 +149,7 @@ class _Pipe:
 
     def wait_event(self, name, timeout):
         deadline = time.monotonic() + timeout
-        for i, m in enumerate(self.events):
+        for m in self.events:
             if m.get("method") == name:
                 return m
         while True:
@@ -242,7 +242,6 @@ def main(argv=None) -> int:
     """``python -m fastbowl.report.browser REPORT.html [--screenshot PNG]``: check a page as the
     browser test does and print what was found; optionally save a full-page screenshot."""
     import argparse
-    import sys
 
     p = argparse.ArgumentParser(prog="python -m fastbowl.report.browser", description=main.__doc__)
     p.add_argument("html")

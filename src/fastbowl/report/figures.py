@@ -2,7 +2,9 @@
 and for torque-driven runs joint torques and activations, plus a GIF animation.
 
 Like the thesis's Figures 7.5/8.5 (filmstrip), 8.7-8.9 (angles, torques, activations) and 8.11
-(ground reaction force).
+(ground reaction force); comparisons of several runs as in Figures 9.1-9.4 (baseline dashed), and
+ball speed against run-up speed as in Figure 9.14. Each function writes one PNG to ``path`` (a
+file name or a binary file object).
 """
 
 from __future__ import annotations

@@ -19,7 +19,7 @@ from pathlib import Path
 from fastbowl import __version__
 from fastbowl.io import atomic_write_text
 from fastbowl.report import thesis
-from fastbowl.report.folders import OutputFolder, read_folder, sha256
+from fastbowl.report.folders import KIND_FILES, OutputFolder, read_folder, sha256
 
 NOT_RECORDED = '<span class="nr">not recorded</span>'
 
@@ -194,8 +194,6 @@ def provenance_html(f: OutputFolder) -> str:
 
 
 def _kind_file(f: OutputFolder) -> str:
-    from fastbowl.report.folders import KIND_FILES
-
     return KIND_FILES[f.kind]
 
 

@@ -188,7 +188,7 @@ def match_section(f: OutputFolder, anim_id: str) -> str:
     rows = [[esc(name), fmt(comp.get(k), 2) if comp.get(k) is not None else NOT_COMPUTED,
              printed(th["components"][k], 2)] for k, name in MATCH_ROWS]
     rows.append(["<b>score (%)</b>", fmt(d.get("score_percent"), 2), printed(th["score_percent"], 2)])
-    out = (f"<h3>Score (Table 8.3 layout)</h3>"
+    out = ("<h3>Score (Table 8.3 layout)</h3>"
            + table(["component", "fastbowl", f"thesis ({th['source']})"], rows))
     jr = _dict(d.get("joint_rms_deg"))
     t4 = thesis.TABLE_8_4
@@ -197,7 +197,7 @@ def match_section(f: OutputFolder, anim_id: str) -> str:
     vals = [jr.get(j) for j in t4["joint_rms_deg"]]
     rms = math.sqrt(sum(v * v for v in vals) / len(vals)) if all(_num(v) for v in vals) else None
     rows.append(["<b>RMS</b>", fmt(rms, 2) if rms is not None else NOT_COMPUTED, printed(t4["rms_deg"], 2)])
-    out += (f"<h3>Joint-angle RMS differences (Table 8.4 layout)</h3>"
+    out += ("<h3>Joint-angle RMS differences (Table 8.4 layout)</h3>"
             + table(["joint", "fastbowl (deg)", f"thesis ({t4['source']}, deg)"], rows))
     rel = [["ball release speed", fmt(d.get("ball_release_speed_mps"), 2), "m/s",
             printed(thesis.TRIAL_1["ball_release_speed_mps"][0], 1)],
