@@ -216,3 +216,7 @@ def test_wrong_types_render(tmp_path):
 def test_out_is_a_folder(tmp_path, fixture_folders, capsys):
     assert main(["report", str(fixture_folders["match"]), "--out", str(tmp_path)]) == 2
     assert "--out is a folder" in capsys.readouterr().err
+
+
+def test_records_its_own_command(full_report, torque_run):
+    assert f"command <code>fastbowl report {torque_run} " in full_report.read_text()

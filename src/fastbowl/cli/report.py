@@ -22,10 +22,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    import sys
-
     from fastbowl.report.html import write_report
 
-    out = write_report(args.folders, args.out, argv=["fastbowl"] + sys.argv[1:])
+    argv = ["fastbowl", "report", *args.folders, "--out", args.out]   # as parsed (also when called in-process)
+    out = write_report(args.folders, args.out, argv=argv)
     print(f"wrote {out}")
     return 0

@@ -90,7 +90,7 @@ class _Pipe:
         r_in, self._w = os.pipe()     # we write commands -> chromium reads fd 3
         self._r, w_out = os.pipe()    # chromium writes fd 4 -> we read
         args = [binary, "--headless", "--remote-debugging-pipe", "--no-sandbox", "--disable-gpu",
-                "--no-first-run", "--no-default-browser-check", "--disable-extensions",
+                "--no-first-run", "--no-default-browser-check", "--disable-extensions", "--disable-dev-shm-usage",
                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
                 "--metrics-recording-only", "--mute-audio", "--hide-scrollbars",
                 f"--user-data-dir={profile}", "--proxy-server=http://127.0.0.1:9",
