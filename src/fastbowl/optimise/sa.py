@@ -15,8 +15,23 @@ The algorithm, in the unit cube [0, 1]^n:
   its acceptance ratio a_h = accepted_h / N_S so that about half of the moves are accepted:
   ``v_h *= 1 + c (a_h - 0.6) / 0.4`` if a_h > 0.6, ``v_h /= 1 + c (0.4 - a_h) / 0.4`` if
   a_h < 0.4, with c = 2 (Corana's c_u).
-* After ``n_t`` step adjustments (N_T = max(100, 5 n)) the temperature is reduced,
-  ``T <- r_t T`` with r_T = 0.85, and the search restarts from the best point found.
+* After ``n_t`` step adjustments the temperature is reduced and the search restarts from the
+  best point found. Two schedules (option ``schedule``):
+
+  - ``"corana"``, Corana's fixed one: N_T = max(100, 5 n) step adjustments per temperature,
+    ``T <- r_T T`` with r_T = 0.85, whatever the budget (a budget of 100 000 evaluations on 6
+    parameters cools only 8 times, to 0.27 T0);
+  - ``"budget"`` (the default when ``max_evaluations`` is given), fastbowl's: N_T = 5 and the
+    cooling derived from the budget so that T falls geometrically from T0 to
+    ``T_final * T0`` (T_final = 1e-8) by the end of it. At every stage end the next
+    temperature is ``T * (T_final T0 / T) ** (1 / m)``, m the whole stages the evaluations left
+    allow at the cost of the last stage (its N_T N_S n trials plus any wasted speculation), and
+    the last whole stage runs at ``T_final * T0``. Recomputed from the evaluations actually spent,
+    the schedule ends within the budget with speculation too, and a run resumed with a larger
+    budget re-plans the rest of its cooling over it (one already at ``T_final * T0`` stays there).
+
+  Without ``schedule``, Corana's is used when ``n_t`` or ``r_t`` is given (a fixed schedule) or
+  there is no budget to plan for.
 * Termination (Corana's rule): at the end of temperature stage k, stop if
   ``|f*_k - f*_(k-u)| <= eps`` for u = 1..N_eps and ``f*_k - f_opt <= eps`` (eps = 1e-6,
   N_eps = 4), where f*_k is the current score at the end of stage k.
@@ -24,7 +39,8 @@ The algorithm, in the unit cube [0, 1]^n:
 Two choices Corana leaves to the user are made here: the initial temperature ``T0`` (the thesis,
 after van Soest & Casius 2003, notes it needs tuning) defaults to the standard deviation of the
 scores of a random sample of max(10, 2n) points, the best of which is the starting point (White
-1984's rule); and the initial step vector is ``v0 = 0.25`` (a quarter of the box) for every
+1984's rule; Goffe, Ferrier & Rogers 1994 likewise set T0 from the variation of f over the
+box); and the initial step vector is ``v0 = 0.25`` (a quarter of the box) for every
 coordinate, capped at 1 (the box width; a longer step only produces trials outside the box).
 
 Parallel, deterministic: every trial's random numbers are a function of the seed and the trial's
@@ -33,10 +49,13 @@ how it is evaluated. With ``parallel_trials = k > 1`` each batch is a speculatio
 points — the most probable continuations of the chain (branching on "accepted" / "rejected", with
 the acceptance probabilities estimated from the current counts) — evaluated together; the chain
 then follows the outcomes through the tree and the points off its path are wasted. The accepted
-chain is therefore *identical* for any k; what differs is the number of evaluations spent (the
-wasted ones count towards ``nfev`` and ``max_evaluations``) and, possibly, the result: it is the
-best point *evaluated*, and a wasted speculative point can score better than the chain's best
-(so with k > 1 the result is as good or better; for a given k it is deterministic). Since Corana keeps the acceptance
+chain is therefore *identical* for any k under Corana's schedule; what differs is the number of
+evaluations spent (the wasted ones count towards ``nfev`` and ``max_evaluations``) and, possibly,
+the result: it is the best point *evaluated*, and a wasted speculative point can score better
+than the chain's best (so with k > 1 the result is as good or better; for a given k it is
+deterministic). Under the budget schedule the temperatures follow the evaluations spent, wasted
+ones included, so the chain is the same for a given k, and for another k it takes the same
+moves until its first cooling. Since Corana keeps the acceptance
 ratio near 0.5, speculation gains roughly log2(k) + 1 chain steps per batch; SA is sequential at
 heart. Speculation never crosses a step adjustment, where v changes. A batch cut short by the
 budget is kept in the state and finished first when the run is resumed with a larger budget.
@@ -57,6 +76,12 @@ from fastbowl.optimise.problem import SOURCE
 
 _RETRIES = 8  # redraws of a trial that falls outside the box before drawing it uniformly
 
+#: The budget schedule (fastbowl's): step adjustments per temperature stage, the final temperature
+#: as a fraction of T0, and the fewest stages a budget should allow (below it: a warning).
+BUDGET_N_T = 5
+BUDGET_T_FINAL = 1e-8
+BUDGET_MIN_STAGES = 10
+
 
 @dataclass
 class _Node:
@@ -73,6 +98,10 @@ class SimulatedAnnealing(Optimiser):
 
     Options (defaults from Corana et al. 1987 unless marked):
 
+    ``schedule`` = None
+        ``"budget"`` (fastbowl: cooling from T0 to ``T_final * T0`` within ``max_evaluations``)
+        or ``"corana"`` (N_T, r_T fixed); None: ``"corana"`` if ``n_t`` or ``r_t`` is given or
+        there is no budget, else ``"budget"``.
     ``T0``
         initial temperature, in score units; None: std of a random sample (White 1984).
     ``x0``
@@ -81,9 +110,11 @@ class SimulatedAnnealing(Optimiser):
     ``n_s`` = 20
         N_S, cycles through all coordinates between step adjustments.
     ``n_t`` = None
-        N_T, step adjustments per temperature; None: max(100, 5 n).
-    ``r_t`` = 0.85
-        temperature reduction factor r_T.
+        N_T, step adjustments per temperature; None: max(100, 5 n) (Corana), 5 (budget).
+    ``r_t`` = None
+        temperature reduction factor r_T of Corana's schedule; None: 0.85. Not with ``"budget"``.
+    ``T_final`` = 1e-8
+        the budget schedule's final temperature as a fraction of T0 (fastbowl's choice).
     ``c`` = 2.0
         step-adjustment factor c_u, the same for every coordinate.
     ``eps`` = 1e-6, ``n_eps`` = 4
@@ -98,8 +129,8 @@ class SimulatedAnnealing(Optimiser):
 
     name = "sa"
     defaults = dict(
-        T0=None, x0=None, n_s=20, n_t=None, r_t=0.85, c=2.0, eps=1e-6, n_eps=4, v0=0.25,
-        parallel_trials=1, t0_samples=None,
+        schedule=None, T0=None, x0=None, n_s=20, n_t=None, r_t=None, c=2.0, eps=1e-6, n_eps=4, v0=0.25,
+        parallel_trials=1, t0_samples=None, T_final=BUDGET_T_FINAL,
     )
 
     def __init__(self, n, seed, options=None):
@@ -112,8 +143,15 @@ class SimulatedAnnealing(Optimiser):
             _positive_int(o, "n_t")
         if o["t0_samples"] is not None:
             _positive_int(o, "t0_samples")
-        if not 0.0 < float(o["r_t"]) < 1.0:
+        if o["schedule"] not in (None, "budget", "corana"):
+            raise InputError(SOURCE, "schedule", f"must be 'budget' or 'corana', got {o['schedule']!r}")
+        if o["schedule"] == "budget" and o["r_t"] is not None:
+            raise InputError(SOURCE, "r_t", "is Corana's fixed cooling factor; schedule='budget' derives the "
+                             "cooling from max_evaluations (pass schedule='corana' to fix it)")
+        if o["r_t"] is not None and not 0.0 < float(o["r_t"]) < 1.0:
             raise InputError(SOURCE, "r_t", f"must be in (0, 1), got {o['r_t']!r}")
+        if not 0.0 < float(o["T_final"]) < 1.0:
+            raise InputError(SOURCE, "T_final", f"must be in (0, 1), got {o['T_final']!r}")
         if not float(o["c"]) > 0.0:
             raise InputError(SOURCE, "c", f"must be > 0, got {o['c']!r}")
         if not float(o["eps"]) >= 0.0:
@@ -123,7 +161,12 @@ class SimulatedAnnealing(Optimiser):
         if o["T0"] is not None and not (math.isfinite(float(o["T0"])) and float(o["T0"]) > 0.0):
             raise InputError(SOURCE, "T0", f"must be a finite number > 0, got {o['T0']!r}")
         self.n_s = int(o["n_s"])
-        self.n_t = int(o["n_t"]) if o["n_t"] is not None else max(100, 5 * self.n)
+        self.budget = None  # max_evaluations, told by check_budget (not part of the state)
+        self.used = 0  # points scored in completed batches (the T0 sample and wasted ones included)
+        self.T_first = math.nan  # T0 as used (given or derived)
+        self.used_at_stage = 0  # self.used when the current temperature stage began
+        self._set_schedule(o["schedule"] or ("corana" if o["n_t"] is not None or o["r_t"] is not None
+                                             else "budget"))
         self.block = self.n_s * self.n  # trials between step adjustments
         # Only the T0 sample is a batch in the serial chain: not worth starting worker processes.
         self.parallel = int(o["parallel_trials"]) > 1
@@ -176,13 +219,40 @@ class SimulatedAnnealing(Optimiser):
         cycles = self.t_block // self.n
         return min(0.98, max(0.02, (self.nacp[h] + 1.0) / (cycles + 2.0)))
 
+    def _set_schedule(self, schedule):
+        o = self.options
+        self.schedule = schedule
+        if schedule == "corana":
+            self.n_t = int(o["n_t"]) if o["n_t"] is not None else max(100, 5 * self.n)
+            self.r_t = float(o["r_t"]) if o["r_t"] is not None else 0.85
+        else:
+            self.n_t = int(o["n_t"]) if o["n_t"] is not None else BUDGET_N_T
+            self.r_t = math.nan  # derived at every stage end from the evaluations left
+
     def check_budget(self, budget):
+        self.budget = budget
+        if budget is None and self.schedule == "budget":
+            if self.options["schedule"] == "budget":
+                raise InputError(SOURCE, "max_evaluations", "schedule='budget' plans the cooling from "
+                                 "max_evaluations: give one (or pass schedule='corana')")
+            self._set_schedule("corana")  # no budget to plan for: Corana's schedule and stopping rule
         stage = self.n_t * self.block  # evaluations per temperature (serial chain)
-        if budget is not None and budget < 10 * stage:
+        if budget is None:
+            return
+        if self.schedule == "corana" and budget < 10 * stage:
             warnings.warn(
                 f"max_evaluations={budget} allows only {budget / stage:.1f} temperature stages of "
-                f"N_T*N_S*n = {stage} evaluations; Corana's schedule cools by r_T={self.options['r_t']} "
+                f"N_T*N_S*n = {stage} evaluations; Corana's schedule cools by r_T={self.r_t} "
                 "per stage and needs tens of them: pass a smaller n_t (or a larger budget)",
+                RuntimeWarning, stacklevel=3)
+        elif self.schedule == "budget" and budget < BUDGET_MIN_STAGES * stage:
+            stages = max(1, budget // stage)
+            warnings.warn(
+                f"max_evaluations={budget} allows only {budget / stage:.1f} temperature stages of "
+                f"N_T*N_S*n = {stage} evaluations; the budget schedule cools from T0 to T_final*T0 = "
+                f"{self.options['T_final']:g}*T0 and would divide T by "
+                f"{float(self.options['T_final']) ** (-1.0 / stages):.3g} per stage (at least "
+                f"{BUDGET_MIN_STAGES} stages advised): give a larger budget",
                 RuntimeWarning, stacklevel=3)
 
     # -- ask / tell --------------------------------------------------------------------------
@@ -239,6 +309,7 @@ class SimulatedAnnealing(Optimiser):
             return
         f = np.array(self._pending_f)
         nodes, points = self._pending, self._pending_points
+        self.used += len(points)
         self._pending = self._pending_points = None
         self._pending_f = []
         if self.phase == "init":
@@ -268,6 +339,8 @@ class SimulatedAnnealing(Optimiser):
             finite = sample[np.isfinite(sample)]
             sd = float(np.std(finite)) if finite.size >= 2 else 0.0
             self.T = sd if sd > 0.0 else 1.0
+        self.T_first = self.T
+        self.used_at_stage = self.used
         i = 0 if x0_given else int(np.argmin(f))  # argmin of all-inf picks the first
         self.x, self.f = u[i].copy(), float(f[i])
         self.xopt, self.fopt = self.x.copy(), self.f
@@ -299,15 +372,33 @@ class SimulatedAnnealing(Optimiser):
             if flat and last - self.fopt <= eps:
                 self.stop_reason = "converged (Corana et al. 1987 termination rule)"
                 return
-        self.T *= float(self.options["r_t"])
+        self.T = self._next_T()
         self.x, self.f = self.xopt.copy(), self.fopt
         self.blocks_at_T = 0
         self.stages += 1
+        self.used_at_stage = self.used
+
+    def _next_T(self) -> float:
+        """The temperature of the next stage."""
+        if self.schedule == "corana":
+            return self.T * self.r_t
+        # Geometric from the current T down to T_final * T0, spread over the stages the evaluations
+        # left allow, so the last whole stage runs at T_final * T0; recomputed at every stage end
+        # from the evaluations actually spent (speculation's wasted points, a budget extended by a
+        # resume), so the schedule always ends within the budget.
+        t_end = float(self.options["T_final"]) * self.T_first
+        if self.T <= t_end:
+            return self.T
+        # A stage costs what the last one did: N_T * N_S * n trials, plus the wasted speculation.
+        stages_left = (self.budget - self.used) // max(1, self.used - self.used_at_stage)
+        if stages_left <= 1:
+            return t_end
+        return self.T * (t_end / self.T) ** (1.0 / stages_left)
 
     # -- checkpoint ----------------------------------------------------------------------------
     _FIELDS = ("key", "phase", "x", "f", "xopt", "fopt", "v", "T", "j", "t_block", "blocks",
                "blocks_at_T", "nacp", "fstar", "stages", "stop_reason", "_pending", "_pending_points",
-               "_pending_f")
+               "_pending_f", "schedule", "used", "T_first", "used_at_stage")
 
     def get_state(self):
         state = {k: getattr(self, k) for k in self._FIELDS}
@@ -317,6 +408,7 @@ class SimulatedAnnealing(Optimiser):
     def set_state(self, state):
         for k in self._FIELDS:
             setattr(self, k, state[k])
+        self._set_schedule(self.schedule)  # the run's own schedule, whatever the budget now
         set_rng_state(self.rng, state["rng"])
         self._draws_for = -1
 
