@@ -3,11 +3,11 @@ reaches on shifted test functions at default settings, the cooling it plans (fro
 T_final * T0 within the budget, serial and speculative), which schedule the options select, and
 resume under it.
 
-Reached at default settings, seed 0, [-5, 5]^n (``bench/sa_budget.py`` gives seeds 0-2 and
-Corana's fixed schedule at the same budgets): shifted 6-D sphere 4e-8 in 100 000 evaluations
-(Corana's schedule: ~0.5) and 4e-8 in 10 000; shifted ellipsoid, condition 1e3, 6-D, 7e-6 in
-100 000; the same rotated, 10-D, 1.6e-4 in 100 000; shifted Rosenbrock, 6-D, 1.2e-4 in 100 000.
-The assertions below leave about one decade of margin over these, seeds and platforms aside.
+Reached at default settings, [-5, 5]^n (``bench/sa_budget.py``: seeds 0-2, and Corana's fixed
+schedule at the same budgets, in docs/optimise.md): shifted 6-D sphere 8e-8 in 100 000
+evaluations (Corana's schedule: 0.2-0.7) and 1.5e-7, 6.7e-8 in 10 000 (seeds 1, 2); shifted
+ellipsoid, condition 1e3, 6-D, 6.9e-6 in 100 000; the same rotated, 10-D, 1.6e-4; shifted
+Rosenbrock, 6-D, 1.2e-4 (seed 0 where not said). The assertions leave about a decade of margin.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ def _sphere(n, seed=0):
 
 def test_shifted_sphere_6d_within_100000_evaluations():
     """Issue 12's must-have: f < 0.01 on a shifted 6-D sphere within 100 000 evaluations at
-    default settings (Corana's fixed schedule ends near 0.5 there); it reaches ~4e-8."""
+    default settings (Corana's fixed schedule ends at 0.2-0.7 there); it reaches 8e-8."""
     f = _sphere(6)
     r = minimize(f, f.bounds, method="sa", seed=0, max_evaluations=100_000, workers=1)
     assert r.nfev <= 100_000
@@ -42,10 +42,11 @@ def test_shifted_sphere_6d_within_100000_evaluations():
 
 @pytest.mark.parametrize("seed", [1, 2])
 def test_shifted_sphere_6d_within_10000_evaluations(seed):
-    """A tenth of the budget: the schedule is planned for it, and still ends converged (~1e-7)."""
+    """A tenth of the budget: the schedule is planned for it, and still ends converged (~1e-7;
+    Corana's schedule: ~1.5)."""
     f = _sphere(6, seed)
     r = minimize(f, f.bounds, method="sa", seed=seed, max_evaluations=10_000, workers=1)
-    assert r.nfev <= 10_000 and r.fun < 1e-5
+    assert r.nfev <= 10_000 and r.fun < 2e-6
 
 
 @pytest.mark.slow
@@ -66,7 +67,7 @@ def test_rotated_shifted_ellipsoid_cond_1e3_10d():
 def test_shifted_rosenbrock_6d():
     f = Rosenbrock(6)
     r = minimize(f, f.bounds, method="sa", seed=0, max_evaluations=100_000, workers=1)
-    assert r.nfev <= 100_000 and r.fun < 2e-3
+    assert r.nfev <= 100_000 and r.fun < 1.5e-3
     assert np.max(np.abs(r.x - f.xopt)) < 0.05
 
 
@@ -185,3 +186,37 @@ def test_a_budget_extended_by_resume_replans_the_cooling(tmp_path):
         assert stayed[-1].nfev == 12_000 and all(t == t_end for nfev, t in steps if nfev > 6000)
     _same(*extended)
     _same(*stayed)
+
+
+def test_a_run_file_from_before_the_budget_schedule_resumes_as_corana():
+    """A state without the budget schedule's fields (as written before it existed) was a Corana
+    run: it continues as one, point for point, even without options that would select it."""
+
+    def drive(opt, calls):
+        points = []
+        for _ in range(calls):
+            u = opt.ask(None)
+            opt.tell(u, np.array([F(-5.12 + 10.24 * p) for p in u]))
+            points.append(u)
+        return np.concatenate(points)
+
+    ref = SimulatedAnnealing(3, 4, {"schedule": "corana"})  # a stage: 100 * 20 * 3 = 6000 trials
+    ref.check_budget(None)
+    drive(ref, 500)
+    old = {k: v for k, v in ref.get_state().items() if k not in ("schedule", "used", "T_first", "used_at_stage")}
+    old = pickle.loads(pickle.dumps(old))
+    again = SimulatedAnnealing(3, 4, {})  # with a budget: the budget schedule, were it a new run
+    again.check_budget(10**6)
+    again.set_state(old)
+    assert again.schedule == "corana" and again.r_t == 0.85
+    t0 = ref.T
+    assert np.array_equal(drive(again, 7000), drive(ref, 7000))
+    assert again.stages == 1 and again.T == 0.85 * t0  # cooled once, by Corana's r_T
+
+
+def test_a_budget_run_resumed_without_a_budget_is_refused(tmp_path):
+    run = tmp_path / "run.sqlite"
+    with pytest.raises(KeyboardInterrupt):
+        minimize(_Breaks(700), F.bounds, method="sa", seed=0, max_evaluations=6000, workers=1, checkpoint=run)
+    with pytest.raises(InputError, match="max_evaluations.*budget schedule"):
+        minimize(F, F.bounds, method="sa", seed=0, workers=1, checkpoint=run, resume=True)

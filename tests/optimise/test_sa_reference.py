@@ -86,7 +86,7 @@ def test_same_points_as_the_reference(seed):
         seen.append(np.array(x))
         return f(x)
 
-    r = minimize(recorded, f.bounds, method="sa", seed=seed, workers=1, n_t=2)
+    r = minimize(recorded, f.bounds, method="sa", seed=seed, workers=1, n_t=2, schedule="corana")
     assert r.success and r.nfev == len(ref_points)
     assert np.allclose(np.array(seen), -5.12 + 10.24 * np.array(ref_points), rtol=0, atol=1e-12)
     assert r.fun == pytest.approx(ref_fopt, abs=1e-12)
@@ -94,5 +94,6 @@ def test_same_points_as_the_reference(seed):
 
     # Speculating 7 points per batch walks the same chain (same number of steps, same stop);
     # its result is the best point evaluated, which a wasted speculative point may improve on.
-    spec = minimize(f, f.bounds, method="sa", seed=seed, workers=1, n_t=2, parallel_trials=7)
+    spec = minimize(f, f.bounds, method="sa", seed=seed, workers=1, n_t=2, parallel_trials=7,
+                    schedule="corana")
     assert spec.success and spec.nit == r.nit and spec.nfev > r.nfev and spec.fun <= r.fun

@@ -53,7 +53,8 @@ class Optimiser:
         raise NotImplementedError
 
     def check_budget(self, budget: int | None) -> None:
-        """Warn when ``budget`` (max_evaluations) is too small for the method's own schedule."""
+        """Told ``budget`` (max_evaluations) before the first ``ask``, and again before ``set_state`` on a
+        resume: warn when it is too small for the method's own schedule (a method may plan it from it)."""
 
     def summary(self) -> dict[str, Any]:
         """A few human-readable numbers for the progress bar and history (e.g. temperature)."""

@@ -257,6 +257,9 @@ class SimulatedAnnealing(Optimiser):
 
     # -- ask / tell --------------------------------------------------------------------------
     def ask(self, budget):
+        if self.schedule == "budget" and self.budget is None:  # a budget run resumed without one
+            raise InputError(SOURCE, "max_evaluations", "this run follows the budget schedule, planned from "
+                             "max_evaluations: give one")
         if self._pending is None:
             if self.phase == "init":
                 self._pending = self._pending_points = self._init_rows()
@@ -406,6 +409,8 @@ class SimulatedAnnealing(Optimiser):
         return state
 
     def set_state(self, state):
+        # A run file written before the budget schedule existed holds a Corana run.
+        state = {**_BEFORE_BUDGET_SCHEDULE, **state}
         for k in self._FIELDS:
             setattr(self, k, state[k])
         self._set_schedule(self.schedule)  # the run's own schedule, whatever the budget now
@@ -414,6 +419,9 @@ class SimulatedAnnealing(Optimiser):
 
     def summary(self):
         return {"T": self.T, "stage": self.stages, "step": float(np.mean(self.v))}
+
+
+_BEFORE_BUDGET_SCHEDULE = {"schedule": "corana", "used": 0, "T_first": math.nan, "used_at_stage": 0}
 
 
 def _positive_int(o, key):
