@@ -58,10 +58,10 @@ def test_sa_rastrigin_4d_finds_global_minimum():
 
 
 def test_sa_corana_defaults_are_corana_1987():
-    sa = SimulatedAnnealing(9, seed=0, {"schedule": "corana"})
+    sa = SimulatedAnnealing(9, 0, {"schedule": "corana"})
     o = sa.options
     assert (o["n_s"], sa.r_t, o["c"], o["eps"], o["n_eps"]) == (20, 0.85, 2.0, 1e-6, 4)
-    assert sa.n_t == 100 and SimulatedAnnealing(30, seed=0, {"schedule": "corana"}).n_t == 150  # max(100, 5 n)
+    assert sa.n_t == 100 and SimulatedAnnealing(30, 0, {"schedule": "corana"}).n_t == 150  # max(100, 5 n)
 
 
 def _sphere(x):
