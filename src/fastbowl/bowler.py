@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from fastbowl.errors import InputError
+from fastbowl.model import layout as L
 
 RIGID_SEGMENTS = (
     "front_toes", "front_foot", "front_shank", "front_thigh", "trunk_head", "front_upper_arm",
@@ -27,14 +28,10 @@ TRUNK_FUNCTIONS = (
     "pelvis_orientation", "shoulder_orientation", "pelvis_length", "shoulder_length",
     "trunk_head_length", "hip_shoulder_length",
 )
-#: The 13 joints, in the order of the simulator's joint coordinates (q21..q29, then AXM, AML, ALK, AGF).
-JOINTS = (
-    "front_mtp", "front_ankle", "front_knee", "front_hip", "back_hip", "front_shoulder",
-    "bowling_wrist", "bowling_elbow", "bowling_shoulder", "back_mtp", "back_ankle", "back_knee",
-    "front_elbow",
-)
-TORQUE_JOINTS = JOINTS[:9]
-DRIVEN_IN_TORQUE_MODE = JOINTS[9:]
+#: The 13 joints (q21..q29, then AXM, AML, ALK, AGF): the order lives in fastbowl.model.layout.
+JOINTS = L.JOINTS
+TORQUE_JOINTS = L.TORQUE_JOINTS
+DRIVEN_IN_TORQUE_MODE = L.DRIVEN_IN_TORQUE_MODE
 
 _META = {"name", "description", "format_version", "bowling_arm", "front_leg", "source"}
 _SEG = {"mass", "length", "com", "inertia", "source", "stand_in", "reasoning"}

@@ -13,29 +13,15 @@ from typing import NamedTuple
 import numpy as np
 from scipy.interpolate import PPoly, make_interp_spline
 
-from fastbowl.bowler import (CONTACT_POINTS, DRIVEN_IN_TORQUE_MODE, JOINTS, TORQUE_JOINTS, Bowler)
+from fastbowl.bowler import Bowler
 from fastbowl.errors import InputError
 from fastbowl.model import layout as L
+from fastbowl.model.layout import DRIVEN_IN_TORQUE_MODE, JOINTS, N_CONTACT, N_JOINTS
 
 MAXNZ = 16  # most coordinates any point depends on (checked in build)
 
-# Anatomical angle A -> joint coordinate q:  q = sign_a * A + const + func_sign * F(q3)
-# (conventions.md section 5; the four angle-driven joints mirror their front/bowling partners).
-ANATOMICAL_TO_Q = {
-    "front_mtp": (1.0, -math.pi, None),
-    "front_ankle": (1.0, -math.pi, None),
-    "front_knee": (-1.0, math.pi, None),
-    "front_hip": (1.0, math.pi, ("ARE", -1.0)),        # ADRF = ARE + q24 - pi
-    "back_hip": (1.0, math.pi, ("ARE", -1.0)),         # AKRF = ARE + q25 - pi
-    "front_shoulder": (1.0, -math.pi, ("ASE", -1.0)),  # AFSE = pi + ASE + q26
-    "bowling_wrist": (-1.0, math.pi, None),            # AJIF = pi - q27
-    "bowling_elbow": (-1.0, math.pi, None),            # AIHF = pi - q28
-    "bowling_shoulder": (1.0, -math.pi, ("ASE", -1.0)),  # AHSE = pi + ASE + q29
-    "back_mtp": (1.0, -math.pi, None),                 # pi + AXM
-    "back_ankle": (1.0, -math.pi, None),               # pi + AML
-    "back_knee": (-1.0, math.pi, None),                # pi - ALK
-    "front_elbow": (-1.0, math.pi, None),              # pi - AGF
-}
+#: Anatomical angle A -> joint coordinate q (the table is fastbowl.model.layout's).
+ANATOMICAL_TO_Q = L.ANATOMICAL_TO_Q
 
 
 class KernelData(NamedTuple):
@@ -62,12 +48,12 @@ class KernelData(NamedTuple):
     body_angle: np.ndarray   # int64[NB] (-1: particle)
     body_mass: np.ndarray    # float64[NB] kg
     body_inertia: np.ndarray  # float64[NB] kg m^2
-    spring_p: np.ndarray     # int64[10] rigid-side point
-    spring_w: np.ndarray     # int64[10] wobbling-side point
-    spring_k: np.ndarray     # float64[10] N/m^3
-    spring_c: np.ndarray     # float64[10] N s/m
-    contact_pt: np.ndarray   # int64[6]
-    contact_par: np.ndarray  # float64[6, 5]: natural length, kv, cv, kh, ch
+    spring_p: np.ndarray     # int64[N_SPRINGS] rigid-side point
+    spring_w: np.ndarray     # int64[N_SPRINGS] wobbling-side point
+    spring_k: np.ndarray     # float64[N_SPRINGS] N/m^3
+    spring_c: np.ndarray     # float64[N_SPRINGS] N s/m
+    contact_pt: np.ndarray   # int64[N_CONTACT]
+    contact_par: np.ndarray  # float64[N_CONTACT, 5]: natural length, kv, cv, kh, ch
     ball_pt: int
     hand_pt: int             # the grip point on the hand (spring anchor, reaction applied there)
     ball_k: float
@@ -79,11 +65,11 @@ class KernelData(NamedTuple):
     f_omega: np.ndarray      # float64[NF]
     f_offset: np.ndarray     # float64[NF]
     gravity: float
-    drv_x: np.ndarray        # float64[13, MAXK] spline breakpoints (s)
-    drv_c: np.ndarray        # float64[13, 6, MAXK] piecewise-polynomial coefficients (q-values)
-    drv_n: np.ndarray        # int64[13] number of breakpoints (0: no driver)
-    drv_func: np.ndarray     # int64[13] function of q3 the driven q also depends on (-1: none)
-    drv_fsign: np.ndarray    # float64[13]
+    drv_x: np.ndarray        # float64[N_JOINTS, MAXK] spline breakpoints (s)
+    drv_c: np.ndarray        # float64[N_JOINTS, 6, MAXK] piecewise-polynomial coefficients (q-values)
+    drv_n: np.ndarray        # int64[N_JOINTS] number of breakpoints (0: no driver)
+    drv_func: np.ndarray     # int64[N_JOINTS] function of q3 the driven q also depends on (-1: none)
+    drv_fsign: np.ndarray    # float64[N_JOINTS]
 
 
 @dataclass
@@ -225,7 +211,7 @@ def front_mtp_locked(bowler: Bowler) -> bool:
 
 def _locked_mtp_driver(bowler: Bowler) -> dict:
     q21 = float(bowler["initial"].get("joints", {}).get("front_mtp", {}).get("angle", 0.0))
-    a = math.pi + q21  # anatomical AABF = pi + q21 (conventions.md section 5)
+    a = L.anatomical_angle("front_mtp", q21)  # AABF = pi + q21
     return {"time": [0.0, float(bowler["release"]["max_time"])], "angle": [a, a]}
 
 
@@ -327,7 +313,7 @@ def build_model(bowler: Bowler, mode: str = "torque") -> Model:
     spring_c = np.array([bowler["wobbling"][e]["damping"] for _, _, e in L.SPRINGS], float)
 
     contact_pt = np.array([L.PI[p] for p, _, _ in L.CONTACTS], np.int64)
-    contact_par = np.zeros((6, 5))
+    contact_par = np.zeros((N_CONTACT, 5))
     for i, (_, foot, name) in enumerate(L.CONTACTS):
         t = bowler["contact"][foot][name]
         contact_par[i] = (t["natural_length"], t["vertical_stiffness"], t["vertical_damping"],
@@ -375,11 +361,11 @@ def build_model(bowler: Bowler, mode: str = "torque") -> Model:
                                     (f_a0, f_a, f_b, f_omega, f_offset))
     splines = {n: _driver_spline(n, drivers[n], src, trunk_ref) for n in names}
     MAXK = max([len(p.x) for p in splines.values()] + [2])
-    drv_x = np.zeros((13, MAXK))
-    drv_c = np.zeros((13, 6, MAXK))
-    drv_n = np.zeros(13, np.int64)
-    drv_func = np.full(13, -1, np.int64)
-    drv_fsign = np.zeros(13)
+    drv_x = np.zeros((N_JOINTS, MAXK))
+    drv_c = np.zeros((N_JOINTS, 6, MAXK))
+    drv_n = np.zeros(N_JOINTS, np.int64)
+    drv_func = np.full(N_JOINTS, -1, np.int64)
+    drv_fsign = np.zeros(N_JOINTS)
     for n, pp in splines.items():
         j = JOINTS.index(n)
         m = len(pp.x)

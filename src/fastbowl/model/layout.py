@@ -1,15 +1,122 @@
-"""Fixed layout of the thesis model: coordinate, angle, point and body indices.
+"""The one table of names and orders of the thesis model; every array size is derived here.
 
 The model is the planar 16-segment body of Felton (2014), Appendix 12: the root is the front toe
 P1 (q1, q2), the orientation root is the trunk (q3), every other body hangs off them through
 joints. We keep all 13 joints as "full" coordinates (q21..q29 of the Autolev code, then its
 prescribed angles AXM, AML, ALK, AGF); a simulation mode decides which are free and which are
 driven by a time history.
+
+This module owns: the joint order (``JOINTS``), the anatomical angle <-> joint coordinate mapping
+(``ANATOMICAL``), the order of the anatomical angles the muscle kernels read (``MUSCLE_ANGLES``),
+the torque generators (``GENERATOR_TABLE``), the coordinates, absolute angles, points, bodies,
+springs and contact points, and the sizes derived from them (``N_JOINTS``, ``N_GEN``...). It
+imports nothing from the package (bowler.py, muscles/, subject/, performance/ import it), and its
+tables are frozen into the compiled kernels (fastbowl.simulate.jitcache hashes it).
 """
 
 from __future__ import annotations
 
-from fastbowl.bowler import JOINTS
+import math
+
+# ---- joints ----------------------------------------------------------------------------------
+#: The 13 joints, in the order of the simulator's joint coordinates (q21..q29, then AXM, AML, ALK,
+#: AGF of the Autolev code).
+JOINTS = (
+    "front_mtp", "front_ankle", "front_knee", "front_hip", "back_hip", "front_shoulder",
+    "bowling_wrist", "bowling_elbow", "bowling_shoulder", "back_mtp", "back_ankle", "back_knee",
+    "front_elbow",
+)
+N_JOINTS = len(JOINTS)                       # 13
+#: joints the torque generators and passive torques act on (q21..q29), free in torque mode
+TORQUE_JOINTS = JOINTS[:9]
+N_TORQUE_JOINTS = len(TORQUE_JOINTS)         # 9
+#: joints driven by their angle history in both modes
+DRIVEN_IN_TORQUE_MODE = JOINTS[9:]
+
+#: Anatomical angle A of each joint from its coordinate q and the massless segments' orientations
+#: ARE (pelvis) and ASE (shoulders), functions of the trunk angle (conventions.md section 5):
+#: ``A = sign * q + offset + F`` with F the named function's value (None: no function). Appendix 12:
+#: AABF = pi + q21, ABCF = pi + q22, ACDF = pi - q23, ADRF = ARE + q24 - pi, AKRF = ARE + q25 - pi,
+#: AFSE = pi + ASE + q26, AJIF = pi - q27, AIHF = pi - q28, AHSE = pi + ASE + q29; the four
+#: angle-driven joints mirror their front/bowling partners (pi + AXM, pi + AML, pi - ALK, pi - AGF).
+ANATOMICAL = {
+    "front_mtp": (1.0, math.pi, None),
+    "front_ankle": (1.0, math.pi, None),
+    "front_knee": (-1.0, math.pi, None),
+    "front_hip": (1.0, -math.pi, "ARE"),
+    "back_hip": (1.0, -math.pi, "ARE"),
+    "front_shoulder": (1.0, math.pi, "ASE"),
+    "bowling_wrist": (-1.0, math.pi, None),
+    "bowling_elbow": (-1.0, math.pi, None),
+    "bowling_shoulder": (1.0, math.pi, "ASE"),
+    "back_mtp": (1.0, math.pi, None),
+    "back_ankle": (1.0, math.pi, None),
+    "back_knee": (-1.0, math.pi, None),
+    "front_elbow": (-1.0, math.pi, None),
+}
+#: The inverse, joint -> (sign, constant, (function, sign) or None):
+#: ``q = sign * A + constant + function_sign * F`` (sign is +-1, so it is its own inverse).
+ANATOMICAL_TO_Q = {j: (s, -s * c, None if f is None else (f, -s))
+                   for j, (s, c, f) in ANATOMICAL.items()}
+
+
+def anatomical_angle(joint: str, q, f=0.0):
+    """A from q (and F, the value of the joint's function of the trunk angle, if it has one);
+    numpy arrays or floats. Evaluated as ``(sign * q + offset) + F``."""
+    s, c, _ = ANATOMICAL[joint]
+    return s * q + c + f
+
+
+def joint_coordinate(joint: str, a, f=0.0, *, rate: bool = False):
+    """q from A (the inverse of anatomical_angle); ``rate``: dq/dt from dA/dt and dF/dt (no
+    constant). Evaluated as ``(sign * A + constant) + function_sign * F``."""
+    s, c, fs = ANATOMICAL_TO_Q[joint]
+    q = s * a + (0.0 if rate else c)
+    return q if fs is None else q + fs[1] * f
+
+
+#: Order of the anatomical angles the muscle kernels read (``ang[N_JOINTS]``, fastbowl.muscles):
+#: the torque-driven joints grouped by limb, then the angle-driven ones. Autolev names in
+#: MUSCLE_ANGLE_CODES.
+MUSCLE_ANGLES = ("front_mtp", "front_ankle", "front_knee", "front_hip", "back_hip",
+                 "front_shoulder", "bowling_shoulder", "bowling_elbow", "bowling_wrist",
+                 "back_mtp", "back_ankle", "back_knee", "front_elbow")
+MUSCLE_ANGLE_CODES = ("AABF", "ABCF", "ACDF", "ADRF", "AKRF", "AFSE", "AHSE", "AIHF", "AJIF",
+                      "-", "-", "-", "-")
+
+# ---- torque generators (thesis section 6.2) --------------------------------------------------
+#: (action, joint, flexor or extensor, sign): each generator works on its own angle
+#: ``offset + sign * A`` of its joint's anatomical angle A, which grows as its muscle group
+#: lengthens: +1 for the flexor (the Autolev 'F'-form angle; the ankle's dorsiflexor), -1 for the
+#: extensor (2 pi - F; the plantarflexor). The first N_SEC have a series elastic component (rows of
+#: the CC angles); the last, the bowling shoulder extensor, is a lone torque T0 A(t) (6.2.3) whose
+#: sign is that of its torque on its coordinate (+1: it drives AHSE up, +q29).
+GENERATOR_TABLE = (
+    ("front_ankle_dorsiflexion", "front_ankle", "flexor", 1.0),
+    ("front_ankle_plantarflexion", "front_ankle", "extensor", -1.0),
+    ("front_knee_flexion", "front_knee", "flexor", 1.0),
+    ("front_knee_extension", "front_knee", "extensor", -1.0),
+    ("front_hip_flexion", "front_hip", "flexor", 1.0),
+    ("front_hip_extension", "front_hip", "extensor", -1.0),
+    ("back_hip_flexion", "back_hip", "flexor", 1.0),
+    ("back_hip_extension", "back_hip", "extensor", -1.0),
+    ("front_shoulder_flexion", "front_shoulder", "flexor", 1.0),
+    ("front_shoulder_extension", "front_shoulder", "extensor", -1.0),
+    ("bowling_wrist_flexion", "bowling_wrist", "flexor", 1.0),
+    ("bowling_wrist_extension", "bowling_wrist", "extensor", -1.0),
+    ("bowling_shoulder_extension", "bowling_shoulder", "extensor", 1.0),
+)
+#: rows of the packed generator and activation arrays (gen, act): every action
+ACTIONS = tuple(g[0] for g in GENERATOR_TABLE)
+N_GEN = len(ACTIONS)                          # 13
+#: the generators with a series elastic component (order of the CC angles theta_cc, dcc)
+SEC_GENERATORS = ACTIONS[:-1]
+N_SEC = len(SEC_GENERATORS)                   # 12
+#: row of the bowling shoulder extensor
+BOWLING_SHOULDER_GEN = ACTIONS.index("bowling_shoulder_extension")
+#: columns of an activation profile (fastbowl.muscles.activation): a0, a1, ts1, tr1, a2, ts2, tr2
+ACTIVATION_COLUMNS = ("a0", "a1", "ts1", "tr1", "a2", "ts2", "tr2")
+N_ACT_PAR = len(ACTIVATION_COLUMNS)           # 7
 
 # ---- generalised coordinates (full set, 33) ----------------------------------------------------
 COORDS = (
@@ -175,3 +282,6 @@ CONTACTS = (
     ("P1", "front", "toe"), ("P2", "front", "mtp"), ("P4", "front", "heel"),
     ("P22", "back", "toe"), ("P21", "back", "mtp"), ("P20", "back", "heel"),
 )
+N_CONTACT = len(CONTACTS)                     # 6
+N_SPRINGS = len(SPRINGS)                      # 10
+

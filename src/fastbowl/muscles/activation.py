@@ -19,10 +19,11 @@ from __future__ import annotations
 from numba import njit
 
 from fastbowl.errors import InputError
+from fastbowl.model import layout as L
 
-A0, A1, TS1, TR1, A2, TS2, TR2 = range(7)
-ACT_NCOL = 7
-COLUMNS = ("a0", "a1", "ts1", "tr1", "a2", "ts2", "tr2")
+A0, A1, TS1, TR1, A2, TS2, TR2 = range(L.N_ACT_PAR)
+COLUMNS = L.ACTIVATION_COLUMNS
+ACT_NCOL = L.N_ACT_PAR
 
 #: Joint actions whose a0 is bounded to the co-contraction range of Table 8.1 (front ankle, knee, hip).
 COCONTRACTION_ACTIONS = (

@@ -1,27 +1,21 @@
-"""Names and orders shared by the kernels and the builders (no numba, no numpy)."""
+"""Names and orders of the muscle kernels' arrays, all from the one table in
+:mod:`fastbowl.model.layout` (no numba, no numpy)."""
+
+from fastbowl.model import layout as _L
 
 #: Anatomical angles in ``ang`` (float64[13]); the Autolev code names are in ANGLE_CODES.
-ANGLES = ("front_mtp", "front_ankle", "front_knee", "front_hip", "back_hip", "front_shoulder",
-          "bowling_shoulder", "bowling_elbow", "bowling_wrist", "back_mtp", "back_ankle",
-          "back_knee", "front_elbow")
-ANGLE_CODES = ("AABF", "ABCF", "ACDF", "ADRF", "AKRF", "AFSE", "AHSE", "AIHF", "AJIF",
-               "-", "-", "-", "-")
+ANGLES = _L.MUSCLE_ANGLES
+ANGLE_CODES = _L.MUSCLE_ANGLE_CODES
 
 #: Generalised coordinates of ``tau_out`` (float64[9]) and their joints.
-TAU_COORDS = ("q21", "q22", "q23", "q24", "q25", "q26", "q27", "q28", "q29")
-TAU_JOINTS = ("front_mtp", "front_ankle", "front_knee", "front_hip", "back_hip", "front_shoulder",
-              "bowling_wrist", "bowling_elbow", "bowling_shoulder")
+TAU_JOINTS = _L.TORQUE_JOINTS
+TAU_COORDS = tuple(f"q{21 + i}" for i in range(len(TAU_JOINTS)))
+N_TAU = len(TAU_JOINTS)
 
 #: The 12 generators with a series elastic component (order of theta_cc, dcc_out, gen/act rows).
-GENERATORS = (
-    "front_ankle_dorsiflexion", "front_ankle_plantarflexion",
-    "front_knee_flexion", "front_knee_extension",
-    "front_hip_flexion", "front_hip_extension",
-    "back_hip_flexion", "back_hip_extension",
-    "front_shoulder_flexion", "front_shoulder_extension",
-    "bowling_wrist_flexion", "bowling_wrist_extension",
-)
+GENERATORS = _L.SEC_GENERATORS
 #: Rows of ``gen`` and ``act``: the 12 generators, then the bowling shoulder extensor (row 12).
-ACTIONS = GENERATORS + ("bowling_shoulder_extension",)
-N_SEC = 12
-BOWLING_SHOULDER = 12
+ACTIONS = _L.ACTIONS
+N_SEC = _L.N_SEC
+N_GEN = _L.N_GEN
+BOWLING_SHOULDER = _L.BOWLING_SHOULDER_GEN

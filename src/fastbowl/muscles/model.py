@@ -30,9 +30,10 @@ import math
 import numpy as np
 from numba import njit
 
+from fastbowl.model import layout as _L
 from fastbowl.muscles.activation import activation_level
 from fastbowl.muscles.layout import (
-    ACTIONS, ANGLE_CODES, ANGLES, BOWLING_SHOULDER, GENERATORS, N_SEC, TAU_COORDS, TAU_JOINTS,
+    ACTIONS, ANGLE_CODES, ANGLES, BOWLING_SHOULDER, GENERATORS, N_SEC, N_TAU, TAU_COORDS, TAU_JOINTS,
 )
 from fastbowl.muscles.passive import (
     ANK_NEUTRAL, RE_ANKLE, RE_HIP, RE_KNEE, bowling_elbow_torque, front_mtp_torque,
@@ -45,29 +46,30 @@ from fastbowl.muscles.torque_surface import KSEC, T0, THOFF, WHI, WLO, diff_acti
 PI = math.pi
 TWO_PI = 2.0 * math.pi
 
-#: d(anatomical angle)/d(its q) for ang[0..8]: AABF = pi + q21, ABCF = pi + q22, ACDF = pi - q23,
-#: ADRF = ARE + q24 - pi, AKRF = ARE + q25 - pi, AFSE = pi + ASE + q26, AHSE = pi + ASE + q29,
-#: AIHF = pi - q28, AJIF = pi - q27.
-ANGLE_DQ = np.array([1.0, 1.0, -1.0, 1.0, 1.0, 1.0, 1.0, -1.0, -1.0])
+#: d(anatomical angle)/d(its q) for ang[0..8] (the sign of fastbowl.model.layout.ANATOMICAL):
+#: AABF = pi + q21, ABCF = pi + q22, ACDF = pi - q23, ADRF = ARE + q24 - pi, AKRF = ARE + q25 - pi,
+#: AFSE = pi + ASE + q26, AHSE = pi + ASE + q29, AIHF = pi - q28, AJIF = pi - q27.
+ANGLE_DQ = np.array([_L.ANATOMICAL[j][0] for j in ANGLES[:N_TAU]])
 #: Centre of the 2 pi window each angle is wrapped into before use (rad); the front shoulder's
 #: AFSE runs from ~180 deg (arm overhead) through 360 deg (arm hanging) into hyperextension.
 ANGLE_CENTRE = np.array([PI, PI, PI, PI, PI, 1.5 * PI, PI, PI, PI, PI, PI, PI, PI])
 
+_SEC_ROWS = _L.GENERATOR_TABLE[:N_SEC]
 #: Index into ``ang`` of each generator's anatomical angle.
-GEN_ANGLE = np.array([1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 8, 8], dtype=np.int64)
+GEN_ANGLE = np.array([ANGLES.index(joint) for _, joint, _, _ in _SEC_ROWS], dtype=np.int64)
 #: +1: own angle = the Autolev 'F'-form angle (+ offset); -1: own angle = offset - that angle.
-GEN_SIGN = np.array([1.0, -1.0] * 6)
+GEN_SIGN = np.array([sign for _, _, _, sign in _SEC_ROWS])
 #: Default offsets (rad): F-form 0, E-form 2 pi (E = 2 pi - F); the shoulders are shifted by pi
 #: (flexor: AFSE - pi, extensor: 3 pi - AFSE), see docs/torque-model.md.
 GEN_OFFSET = np.array([0.0, TWO_PI, 0.0, TWO_PI, 0.0, TWO_PI, 0.0, TWO_PI,
                        -PI, 3.0 * PI, 0.0, TWO_PI])
 #: tau_out index each generator acts on.
-GEN_TAU = np.array([1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6], dtype=np.int64)
+GEN_TAU = np.array([TAU_JOINTS.index(joint) for _, joint, _, _ in _SEC_ROWS], dtype=np.int64)
 #: Sign of the generator torque on its coordinate: -d(own angle)/dq.
 GEN_TAU_SIGN = -GEN_SIGN * ANGLE_DQ[GEN_ANGLE]
 #: The bowling shoulder extensor drives AHSE up (the arm circumducts back -> over -> forward), +q29.
-BOWLING_SHOULDER_TAU = 8
-BOWLING_SHOULDER_SIGN = 1.0
+BOWLING_SHOULDER_TAU = TAU_JOINTS.index(_L.GENERATOR_TABLE[BOWLING_SHOULDER][1])
+BOWLING_SHOULDER_SIGN = _L.GENERATOR_TABLE[BOWLING_SHOULDER][3]
 
 DEG = 180.0 / math.pi
 
@@ -107,7 +109,7 @@ def joint_torques_detail(t, ang, angvel, theta_cc, gen, act, passive, tau_out, d
     """:func:`joint_torques` plus diagnostics: gen_torque_out[13] each generator's torque (Nm,
     >= 0 when its SEC is stretched; row 12 the bowling shoulder), omega_out[12] CC velocities
     (rad/s, + concentric), pas_out[5] passive torques (see ``_passive``)."""
-    for j in range(9):
+    for j in range(N_TAU):
         tau_out[j] = 0.0
     for i in range(N_SEC):
         p = gen[i]
@@ -156,7 +158,7 @@ def _bowling_shoulder_and_passive(t, ang, angvel, gen, act, passive, tau_out):
 
 @njit(cache=True, inline="always")
 def _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, joint_a):
-    for j in range(9):
+    for j in range(N_TAU):
         tau_out[j] = 0.0
     for i in range(N_SEC):
         p = gen[i]
@@ -187,7 +189,7 @@ def joint_torques_stage(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dc
     if hg <= 0.0:
         _joint_torques(t, ang, angvel, theta_cc, gen, act, passive, tau_out, dcc_out, joint_a)
         return
-    for j in range(9):
+    for j in range(N_TAU):
         tau_out[j] = 0.0
     for i in range(N_SEC):
         p = gen[i]

@@ -499,60 +499,38 @@ def driving_torques(w, driven, ndriven, udot_full, out):
         out[a] = s
 
 
-_Q = L.CI
-_F_ARE = L.FI["ARE"]
-_F_ASE = L.FI["ASE"]
-Q21 = _Q["front_mtp"]
-Q22 = _Q["front_ankle"]
-Q23 = _Q["front_knee"]
-Q24 = _Q["front_hip"]
-Q25 = _Q["back_hip"]
-Q26 = _Q["front_shoulder"]
-Q27 = _Q["bowling_wrist"]
-Q28 = _Q["bowling_elbow"]
-Q29 = _Q["bowling_shoulder"]
-QXM = _Q["back_mtp"]
-QML = _Q["back_ankle"]
-QLK = _Q["back_knee"]
-QGF = _Q["front_elbow"]
+# the anatomical angles the muscle kernels read (layout.MUSCLE_ANGLES order) from layout.ANATOMICAL:
+# the joint coordinate, its sign, the offset and the trunk function (-1: none) of each
+_ANAT_Q = np.array([L.CI[j] for j in L.MUSCLE_ANGLES], np.int64)
+_ANAT_SIGN = np.array([L.ANATOMICAL[j][0] for j in L.MUSCLE_ANGLES])
+_ANAT_OFFSET = np.array([L.ANATOMICAL[j][1] for j in L.MUSCLE_ANGLES])
+_ANAT_FUNC = np.array([-1 if L.ANATOMICAL[j][2] is None else L.FI[L.ANATOMICAL[j][2]]
+                       for j in L.MUSCLE_ANGLES], np.int64)
 
 
 @njit(cache=True, inline="always")
 def anatomical_angles(w):
-    """Anatomical angles and rates (Appendix 12 formulas) into w.ang, w.angvel, in the order of
-    fastbowl.muscles.layout.ANGLES (hips and shoulders unreduced; the muscle kernels wrap them)."""
+    """Anatomical angles and rates (layout.ANATOMICAL, the Appendix 12 formulas) into w.ang,
+    w.angvel, in the order of layout.MUSCLE_ANGLES (hips and shoulders unreduced; the muscle
+    kernels wrap them). The sums are formed as Appendix 12 writes them (pi + ASE + q,
+    ARE + q - pi, pi +- q)."""
     q = w.q
     u = w.u
-    pi = math.pi
     u3 = u[TRUNK]
-    dare = w.fd[_F_ARE] * u3
-    dase = w.fd[_F_ASE] * u3
-    w.ang[0] = pi + q[Q21]
-    w.angvel[0] = u[Q21]
-    w.ang[1] = pi + q[Q22]
-    w.angvel[1] = u[Q22]
-    w.ang[2] = pi - q[Q23]
-    w.angvel[2] = -u[Q23]
-    w.ang[3] = w.fv[_F_ARE] + q[Q24] - pi
-    w.angvel[3] = dare + u[Q24]
-    w.ang[4] = w.fv[_F_ARE] + q[Q25] - pi
-    w.angvel[4] = dare + u[Q25]
-    w.ang[5] = pi + w.fv[_F_ASE] + q[Q26]
-    w.angvel[5] = dase + u[Q26]
-    w.ang[6] = pi + w.fv[_F_ASE] + q[Q29]
-    w.angvel[6] = dase + u[Q29]
-    w.ang[7] = pi - q[Q28]
-    w.angvel[7] = -u[Q28]
-    w.ang[8] = pi - q[Q27]
-    w.angvel[8] = -u[Q27]
-    w.ang[9] = pi + q[QXM]
-    w.angvel[9] = u[QXM]
-    w.ang[10] = pi + q[QML]
-    w.angvel[10] = u[QML]
-    w.ang[11] = pi - q[QLK]
-    w.angvel[11] = -u[QLK]
-    w.ang[12] = pi - q[QGF]
-    w.angvel[12] = -u[QGF]
+    for k in range(L.N_JOINTS):
+        c = _ANAT_Q[k]
+        s = _ANAT_SIGN[k]
+        off = _ANAT_OFFSET[k]
+        f = _ANAT_FUNC[k]
+        if f < 0:
+            w.ang[k] = off + s * q[c]
+            w.angvel[k] = s * u[c]
+        else:
+            if off > 0.0:
+                w.ang[k] = (off + w.fv[f]) + s * q[c]
+            else:
+                w.ang[k] = (w.fv[f] + s * q[c]) + off
+            w.angvel[k] = w.fd[f] * u3 + s * u[c]
 
 
 # ---- the free-coordinate path -------------------------------------------------------------------

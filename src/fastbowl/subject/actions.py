@@ -6,6 +6,8 @@ hip is given the front hip's values and the front (non-bowling) shoulder the mea
 
 from __future__ import annotations
 
+from fastbowl.model.layout import SEC_GENERATORS
+
 #: Measured action -> the model generators it sets (docs/torque-model.md section 2).
 GENERATORS_OF = {
     "dorsiflexion": ("front_ankle_dorsiflexion",),
@@ -19,7 +21,9 @@ GENERATORS_OF = {
     "wrist_flexion": ("bowling_wrist_flexion",),
     "wrist_extension": ("bowling_wrist_extension",),
 }
-GENERATORS = tuple(g for gens in GENERATORS_OF.values() for g in gens)
+#: the model's generators with a series elastic component (fastbowl.model.layout)
+GENERATORS = SEC_GENERATORS
+assert sorted(g for gens in GENERATORS_OF.values() for g in gens) == sorted(GENERATORS)
 
 
 def generators_for(name: str) -> tuple[str, ...]:
