@@ -25,10 +25,10 @@ from __future__ import annotations
 
 import numpy as np
 
-#: The thirteen joints and the trunk, in the names of fastbowl's bowler file and simulator.
-JOINTS = ("front_mtp", "front_ankle", "front_knee", "front_hip", "back_hip", "back_knee",
-          "back_ankle", "back_mtp", "front_shoulder", "bowling_shoulder", "front_elbow",
-          "bowling_elbow", "bowling_wrist")
+from fastbowl.model import layout as L
+
+#: The thirteen joints, in the simulator's order (fastbowl.model.layout.JOINTS).
+JOINTS = L.JOINTS
 
 #: Joint → Autolev q-value symbol (conventions.md §2); angle-driven joints use the prescribed names.
 Q_NAMES = {"front_mtp": "q21", "front_ankle": "q22", "front_knee": "q23", "front_hip": "q24",
@@ -91,19 +91,14 @@ def q_values(th: dict[str, np.ndarray], ref: int) -> dict[str, np.ndarray]:
 
 
 def anatomical(th: dict[str, np.ndarray], ref: int) -> dict[str, np.ndarray]:
-    """The thirteen anatomical joint angles (rad, conventions.md §5), branch at ``ref``."""
+    """The thirteen anatomical joint angles (rad, conventions.md §5), branch at ``ref``: the
+    q-values and the massless segments' orientations through fastbowl.model.layout.ANATOMICAL."""
     q = q_values(th, ref)
-    q3 = th["e"]
-    pi = np.pi
-    a = {
-        "front_mtp": pi + q["front_mtp"], "front_ankle": pi + q["front_ankle"],
-        "front_knee": pi - q["front_knee"], "front_hip": q3 - th["d"] - pi,
-        "back_hip": q3 - th["k"] - pi, "back_knee": pi - q["back_knee"],
-        "back_ankle": pi + q["back_ankle"], "back_mtp": pi + q["back_mtp"],
-        "front_shoulder": pi + q3 - th["f"], "bowling_shoulder": pi + q3 - th["h"],
-        "front_elbow": pi - q["front_elbow"], "bowling_elbow": pi - q["bowling_elbow"],
-        "bowling_wrist": pi - q["bowling_wrist"],
-    }
+    fun = {"ARE": th["e"] - th["r"], "ASE": th["e"] - th["s"]}
+    a = {}
+    for k in JOINTS:
+        f = L.ANATOMICAL[k][2]
+        a[k] = L.anatomical_angle(k, q[k], 0.0 if f is None else fun[f])
     return {k: _branch(a[k], ref, 0.0) for k in JOINTS}
 
 

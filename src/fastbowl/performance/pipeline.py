@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fastbowl.errors import InputError
+from fastbowl.model import layout as L
 from fastbowl.performance import angles as ang
 from fastbowl.performance.axes import fill_gaps, model_frame, parse_axis, to_model
 from fastbowl.performance.c3d_read import C3DTrial, read_c3d
@@ -220,15 +221,11 @@ def _q_from_anatomical(a: dict[str, float], velocity: bool = False) -> dict[str,
     Inverts conventions.md §5 (q24 = ADRF − ARE + π, q26 = AFSE − π − ASE, ...). With
     ``velocity`` the constants drop out. Angles are wrapped into [−π, π).
     """
-    pi = 0.0 if velocity else np.pi
-    are, ase = a["pelvis_orientation"], a["shoulder_orientation"]
-    q = {
-        "front_mtp": a["front_mtp"] - pi, "front_ankle": a["front_ankle"] - pi,
-        "front_knee": pi - a["front_knee"], "front_hip": a["front_hip"] - are + pi,
-        "back_hip": a["back_hip"] - are + pi, "front_shoulder": a["front_shoulder"] - pi - ase,
-        "bowling_wrist": pi - a["bowling_wrist"], "bowling_elbow": pi - a["bowling_elbow"],
-        "bowling_shoulder": a["bowling_shoulder"] - pi - ase,
-    }
+    fun = {"ARE": a["pelvis_orientation"], "ASE": a["shoulder_orientation"]}
+    q = {}
+    for j in L.TORQUE_JOINTS:
+        f = L.ANATOMICAL_TO_Q[j][2]
+        q[j] = L.joint_coordinate(j, a[j], 0.0 if f is None else fun[f[0]], rate=velocity)
     if velocity:
         return {k: float(v) for k, v in q.items()}
     return {k: float((v + np.pi) % (2 * np.pi) - np.pi) for k, v in q.items()}
