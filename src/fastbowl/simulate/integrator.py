@@ -22,6 +22,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from fastbowl.forces.contact import contact_update, initial_contact
 from fastbowl.model import layout as L
 from fastbowl.muscles.model import joint_torques_stage
 from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, envelope_cholesky_solve,
@@ -45,14 +46,14 @@ class SimConfig(NamedTuple):
     driven: np.ndarray     # int64[nd] full-coordinate indices of the driven joints
     contact_on: bool
     tau_t: np.ndarray      # float64[nt] times of the joint-torque table (s)
-    tau_v: np.ndarray      # float64[nt, 13] joint torques (Nm, q-positive) linearly interpolated
+    tau_v: np.ndarray      # float64[nt, N_JOINTS] joint torques (Nm, q-positive) linearly interpolated
     release_angle: float   # rad, anatomical bowling-shoulder angle at release
     release_on: bool       # look for the release event
     n_extra: int           # extra states after the impulses (12 CC angles with muscles, else 0)
     muscles_on: bool       # torque generators + passive torques on the torque-driven joints
-    gen: np.ndarray        # float64[13, 24] packed torque generators (fastbowl.muscles)
-    act: np.ndarray        # float64[13, 7] activation profiles
-    pas: np.ndarray        # float64[34] passive torques
+    gen: np.ndarray        # float64[N_GEN, GEN_NCOL] packed torque generators (fastbowl.muscles)
+    act: np.ndarray        # float64[N_GEN, N_ACT_PAR] activation profiles
+    pas: np.ndarray        # float64[PAS_N] passive torques
     cc_activation: bool    # differential activation at the CC velocity (thesis literal) instead
                            # of at the joint velocity (default; well conditioned)
 
@@ -78,11 +79,11 @@ def n_states(sim: SimConfig) -> int:
 def _torques(sim, t, tau):
     nt = sim.tau_t.shape[0]
     if nt == 1 or t <= sim.tau_t[0]:
-        for j in range(13):
+        for j in range(L.N_JOINTS):
             tau[j] = sim.tau_v[0, j]
         return
     if t >= sim.tau_t[nt - 1]:
-        for j in range(13):
+        for j in range(L.N_JOINTS):
             tau[j] = sim.tau_v[nt - 1, j]
         return
     lo = 0
@@ -94,7 +95,7 @@ def _torques(sim, t, tau):
         else:
             hi = mid
     f = (t - sim.tau_t[lo]) / (sim.tau_t[hi] - sim.tau_t[lo])
-    for j in range(13):
+    for j in range(L.N_JOINTS):
         tau[j] = (1.0 - f) * sim.tau_v[lo, j] + f * sim.tau_v[hi, j]
 
 
@@ -120,9 +121,9 @@ def muscle_torques(sim, w, t, y, hg):
     """
     c0 = 2 * sim.free.shape[0] + N_IMPULSE
     anatomical_angles(w)
-    joint_torques_stage(t, w.ang, w.angvel, y[c0:c0 + 12], sim.gen, sim.act, sim.pas,
+    joint_torques_stage(t, w.ang, w.angvel, y[c0:c0 + L.N_SEC], sim.gen, sim.act, sim.pas,
                         w.tau9, w.dcc, hg, not sim.cc_activation)
-    for j in range(9):
+    for j in range(L.N_TORQUE_JOINTS):
         w.tau[j] += w.tau9[j]
 
 
@@ -201,46 +202,10 @@ def _hermite(t0, y0, f0, t1, y1, f1, t, out):
         out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
-def initial_contact(kd, w, x0, inside, pen_prev, xprev):
-    """Contact state at the first state (kinematics in w): a point already below its natural
-    length is in contact, touched down where it is."""
-    for i in range(6):
-        p = kd.contact_pt[i]
-        pen_prev[i] = kd.contact_par[i, 0] - w.pos[p, 1]
-        xprev[i] = w.pos[p, 0]
-        if pen_prev[i] > 0.0:
-            inside[i] = True
-            x0[i] = xprev[i]
-
-
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+@njit(cache=True, inline="always")
 def _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces):
-    """After an accepted step (kinematics at the new state in w): touchdown/take-off bookkeeping.
-
-    Returns True if the discrete state changed (the right-hand side must be re-evaluated).
-    """
-    changed = False
-    for i in range(6):
-        p = kd.contact_pt[i]
-        pen = kd.contact_par[i, 0] - w.pos[p, 1]
-        xx = w.pos[p, 0]
-        if pen > 0.0 and not inside[i]:
-            # touchdown inside the last step: x0 where the penetration crossed zero (linear)
-            lam = 1.0
-            if pen_prev[i] < 0.0:
-                lam = -pen_prev[i] / (pen - pen_prev[i])
-            x0[i] = xprev[i] + lam * (xx - xprev[i])
-            inside[i] = True
-            changed = True
-        elif pen <= 0.0 and inside[i]:
-            inside[i] = False
-            x0[i] = np.nan
-            bounces[i] += 1
-            changed = True
-        pen_prev[i] = pen
-        xprev[i] = xx
-    return changed
+    """fastbowl.forces.contact.contact_update (the touchdown/take-off bookkeeping)."""
+    return contact_update(kd, w, x0, inside, pen_prev, xprev, bounces)
 
 
 @njit(cache=True, inline="always")
