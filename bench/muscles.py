@@ -16,8 +16,9 @@ import time
 import numpy as np
 from numba import njit
 
+from fastbowl.bowler import load_bowler
 from fastbowl.muscles.model import (
-    initial_cc_angles, joint_torques, load_thesis_torque_table, pack_torque_model,
+    initial_cc_angles, joint_torques, pack_torque_model,
 )
 
 
@@ -54,7 +55,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--calls", type=int, default=20000)
     args = ap.parse_args()
-    gen, act, pas = pack_torque_model(load_thesis_torque_table())
+    gen, act, pas = pack_torque_model(load_bowler("felton2014")["torque"])
     d = math.pi / 180
     ang0 = np.array([180, 146.5, 170.5, 138.9, 205.7, 322.7, 71.8, 181.63, 207.3, 180, 140, 150, 100]) * d
     vel0 = np.array([0, 105, 193, -140, 0, 521, 239, 28.9, 0, 0, 0, 0, 0]) * d

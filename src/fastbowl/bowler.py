@@ -6,8 +6,6 @@ problem is an :class:`~fastbowl.errors.InputError` naming the file, the key and 
 
 from __future__ import annotations
 
-import math
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -15,6 +13,7 @@ from typing import Any
 
 from fastbowl.errors import InputError
 from fastbowl.model import layout as L
+from fastbowl.schema import choice, load_toml, named_tables, number, table, unknown_keys, vector
 
 RIGID_SEGMENTS = (
     "front_toes", "front_foot", "front_shank", "front_thigh", "trunk_head", "front_upper_arm",
@@ -47,6 +46,14 @@ _DRV = {"time", "angle", "start_velocity", "start_acceleration", "used_in", "sou
 _INIT = {"front_toe", "com_velocity", "trunk_angle", "trunk_angular_velocity", "source", "joints"}
 _INIT_J = {"angle", "velocity", "source"}
 _REL = {"shoulder_angle", "max_time", "source", "stand_in", "reasoning"}
+_TORQUE = {"generators", "bowling_shoulder", "activations", "passive",
+           "differential_activation_velocity"}
+#: [torque] differential_activation_velocity: where the differential activation a(omega) of eq 6.5
+#: is evaluated (default first: the CC velocity, the thesis's reading; or the joint's velocity)
+DIFFERENTIAL_ACTIVATION_VELOCITIES = ("contractile", "joint")
+#: [torque.passive] front_mtp_model: the thesis's stiff MTP spring (default) or the joint held at
+#: its initial angle (the spring's limit)
+FRONT_MTP_MODELS = ("spring", "locked")
 _TOP = {"meta", "gravity", "segments", "wobbling", "contact", "ball", "trunk_functions", "drivers",
         "reference_trunk",
         "initial", "release", "torque"}
@@ -81,165 +88,106 @@ def load_bowler(name_or_path: str | Path) -> Bowler:
                              "(built-in: felton2014)")
     if not p.exists():
         raise InputError(str(p), None, "file not found")
-    try:
-        with open(p, "rb") as fh:
-            data = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(str(p), None, f"not valid TOML: {exc}") from None
+    data = load_toml(p)
     validate(data, str(p))
     return Bowler(data=data, path=str(p), name=data.get("meta", {}).get("name", p.stem))
 
 
-def _unknown(tab: dict, allowed: set, src: str, where: str) -> None:
-    for k in tab:
-        if k not in allowed:
-            raise InputError(src, f"{where}.{k}" if where else k, "unknown key")
-
-
-def _num(tab: dict, key: str, src: str, where: str, *, positive=False, nonneg=False,
-         required=True) -> float | None:
-    if key not in tab:
-        if required:
-            raise InputError(src, f"{where}.{key}", "missing")
-        return None
-    v = tab[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise InputError(src, f"{where}.{key}", f"must be a number, got {v!r}")
-    v = float(v)
-    if not math.isfinite(v):
-        raise InputError(src, f"{where}.{key}", "must be finite")
-    if positive and v <= 0:
-        raise InputError(src, f"{where}.{key}", f"must be positive, got {v}")
-    if nonneg and v < 0:
-        raise InputError(src, f"{where}.{key}", f"must not be negative, got {v}")
-    return v
-
-
-def _table(data: dict, key: str, src: str, where: str | None = None) -> dict:
-    where = where or key
-    if key not in data:
-        raise InputError(src, where, "missing table")
-    t = data[key]
-    if not isinstance(t, dict):
-        raise InputError(src, where, "must be a table")
-    return t
-
-
-def _named_tables(tab: dict, names: tuple, src: str, where: str, required=True) -> None:
-    for k in tab:
-        if k not in names:
-            raise InputError(src, f"{where}.{k}", f"unknown name (expected one of: {', '.join(names)})")
-    if required:
-        for n in names:
-            if n not in tab:
-                raise InputError(src, f"{where}.{n}", "missing table")
-
-
-def _vector(tab: dict, key: str, n: int, src: str, where: str) -> list[float]:
-    v = tab.get(key)
-    if not isinstance(v, list) or len(v) != n:
-        raise InputError(src, f"{where}.{key}", f"must be a list of {n} numbers")
-    for i, x in enumerate(v):
-        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(float(x)):
-            raise InputError(src, f"{where}.{key}[{i}]", f"must be a finite number, got {x!r}")
-    return [float(x) for x in v]
-
-
 def validate(data: dict, src: str) -> None:
     """Check structure, names and values; raise InputError on the first problem."""
-    _unknown(data, _TOP, src, "")
-    _unknown(_table(data, "meta", src), _META, src, "meta")
-    g = _table(data, "gravity", src)
-    _unknown(g, {"g", "source"}, src, "gravity")
-    _num(g, "g", src, "gravity")
+    unknown_keys(data, _TOP, src, "")
+    unknown_keys(table(data, "meta", src), _META, src, "meta")
+    g = table(data, "gravity", src)
+    unknown_keys(g, {"g", "source"}, src, "gravity")
+    number(g, "g", src, "gravity")
 
-    segs = _table(data, "segments", src)
-    _named_tables(segs, RIGID_SEGMENTS, src, "segments")
+    segs = table(data, "segments", src)
+    named_tables(segs, RIGID_SEGMENTS, src, "segments")
     for name in RIGID_SEGMENTS:
         t = segs[name]
         w = f"segments.{name}"
-        _unknown(t, _FOOT if name in FEET else _SEG, src, w)
-        _num(t, "mass", src, w, positive=True)
-        length = _num(t, "length", src, w, positive=True)
-        _num(t, "inertia", src, w, positive=True)
+        unknown_keys(t, _FOOT if name in FEET else _SEG, src, w)
+        number(t, "mass", src, w, positive=True)
+        length = number(t, "length", src, w, positive=True)
+        number(t, "inertia", src, w, positive=True)
         if name in FEET:
             for k in ("mtp_heel", "triangle_angle", "com_along_heel"):
-                _num(t, k, src, w, positive=True)
-            _num(t, "com_normal", src, w)
+                number(t, k, src, w, positive=True)
+            number(t, "com_normal", src, w)
         else:
-            com = _num(t, "com", src, w, nonneg=True)
+            com = number(t, "com", src, w, nonneg=True)
             if com > length:
                 raise InputError(src, f"{w}.com", f"COM {com} m lies beyond the segment length {length} m")
 
-    wob = _table(data, "wobbling", src)
-    _named_tables(wob, WOBBLING, src, "wobbling")
+    wob = table(data, "wobbling", src)
+    named_tables(wob, WOBBLING, src, "wobbling")
     for name in WOBBLING:
         t = wob[name]
         w = f"wobbling.{name}"
-        _unknown(t, _WOB, src, w)
-        _num(t, "mass", src, w, positive=True)
-        _num(t, "com", src, w, nonneg=True)
-        _num(t, "inertia", src, w, positive=True)
-        _num(t, "stiffness", src, w, nonneg=True)
-        _num(t, "damping", src, w, nonneg=True)
+        unknown_keys(t, _WOB, src, w)
+        number(t, "mass", src, w, positive=True)
+        number(t, "com", src, w, nonneg=True)
+        number(t, "inertia", src, w, positive=True)
+        number(t, "stiffness", src, w, nonneg=True)
+        number(t, "damping", src, w, nonneg=True)
         if name == "trunk":
-            _num(t, "length", src, w, positive=True)
+            number(t, "length", src, w, positive=True)
 
-    con = _table(data, "contact", src)
-    _named_tables(con, ("front", "back"), src, "contact")
+    con = table(data, "contact", src)
+    named_tables(con, ("front", "back"), src, "contact")
     for foot in ("front", "back"):
         ft = con[foot]
-        _named_tables(ft, CONTACT_POINTS, src, f"contact.{foot}")
+        named_tables(ft, CONTACT_POINTS, src, f"contact.{foot}")
         for pt in CONTACT_POINTS:
             t = ft[pt]
             w = f"contact.{foot}.{pt}"
-            _unknown(t, _CONTACT, src, w)
-            _num(t, "natural_length", src, w, nonneg=True)
+            unknown_keys(t, _CONTACT, src, w)
+            number(t, "natural_length", src, w, nonneg=True)
             for k in ("vertical_stiffness", "vertical_damping", "horizontal_stiffness", "horizontal_damping"):
-                _num(t, k, src, w, nonneg=True)
+                number(t, k, src, w, nonneg=True)
 
-    ball = _table(data, "ball", src)
-    _unknown(ball, _BALL, src, "ball")
-    _num(ball, "mass", src, "ball", positive=True)
-    d = _num(ball, "distance_from_wrist", src, "ball", nonneg=True)
+    ball = table(data, "ball", src)
+    unknown_keys(ball, _BALL, src, "ball")
+    number(ball, "mass", src, "ball", positive=True)
+    d = number(ball, "distance_from_wrist", src, "ball", nonneg=True)
     if d > segs["bowling_hand"]["length"]:
         raise InputError(src, "ball.distance_from_wrist", "lies beyond the end of the bowling hand")
-    _num(ball, "stiffness", src, "ball", nonneg=True)
-    _num(ball, "damping", src, "ball", nonneg=True)
+    number(ball, "stiffness", src, "ball", nonneg=True)
+    number(ball, "damping", src, "ball", nonneg=True)
 
-    tf = _table(data, "trunk_functions", src)
-    _named_tables(tf, TRUNK_FUNCTIONS, src, "trunk_functions")
+    tf = table(data, "trunk_functions", src)
+    named_tables(tf, TRUNK_FUNCTIONS, src, "trunk_functions")
     for name in TRUNK_FUNCTIONS:
         t = tf[name]
         w = f"trunk_functions.{name}"
-        _unknown(t, _TF, src, w)
-        _num(t, "a0", src, w)
-        _num(t, "omega", src, w, positive=True)
+        unknown_keys(t, _TF, src, w)
+        number(t, "a0", src, w)
+        number(t, "omega", src, w, positive=True)
         a, b = t.get("a"), t.get("b")
         if not isinstance(a, list) or not isinstance(b, list) or len(a) != len(b) or not a:
             raise InputError(src, w, "a and b must be non-empty lists of the same length")
-        _vector(t, "a", len(a), src, w)
-        _vector(t, "b", len(b), src, w)
+        vector(t, "a", len(a), src, w)
+        vector(t, "b", len(b), src, w)
 
     drv = data.get("drivers", {})
-    _named_tables(drv, JOINTS, src, "drivers", required=False)
+    named_tables(drv, JOINTS, src, "drivers", required=False)
     for name in DRIVEN_IN_TORQUE_MODE:
         if name not in drv:
             raise InputError(src, f"drivers.{name}", "missing table (angle-driven in both modes)")
     tables = list(drv.items())
     if "reference_trunk" in data:
-        tables.append(("reference_trunk", _table(data, "reference_trunk", src)))
+        tables.append(("reference_trunk", table(data, "reference_trunk", src)))
     for name, t in tables:
         w = name if name == "reference_trunk" else f"drivers.{name}"
-        _unknown(t, _DRV - {"used_in"} if name == "reference_trunk" else _DRV, src, w)
+        unknown_keys(t, _DRV - {"used_in"} if name == "reference_trunk" else _DRV, src, w)
         tt = t.get("time")
         if not isinstance(tt, list) or len(tt) < 2:
             raise InputError(src, f"{w}.time", "must be a list of at least 2 times")
-        times = _vector(t, "time", len(tt), src, w)
-        _vector(t, "angle", len(tt), src, w)
+        times = vector(t, "time", len(tt), src, w)
+        vector(t, "angle", len(tt), src, w)
         for k in ("start_velocity", "start_acceleration"):
             if k in t:
-                _num(t, k, src, w)
+                number(t, k, src, w)
         if ("start_acceleration" in t) != ("start_velocity" in t):
             raise InputError(src, w, "start_velocity and start_acceleration go together")
         if "start_velocity" in t and len(tt) < 6:
@@ -249,21 +197,41 @@ def validate(data: dict, src: str) -> None:
         if t.get("used_in", "angle and torque") not in ("angle", "angle and torque"):
             raise InputError(src, f"{w}.used_in", 'must be "angle" or "angle and torque"')
 
-    ini = _table(data, "initial", src)
-    _unknown(ini, _INIT, src, "initial")
-    _vector(ini, "front_toe", 2, src, "initial")
-    _vector(ini, "com_velocity", 2, src, "initial")
-    _num(ini, "trunk_angle", src, "initial")
-    _num(ini, "trunk_angular_velocity", src, "initial")
+    ini = table(data, "initial", src)
+    unknown_keys(ini, _INIT, src, "initial")
+    vector(ini, "front_toe", 2, src, "initial")
+    vector(ini, "com_velocity", 2, src, "initial")
+    number(ini, "trunk_angle", src, "initial")
+    number(ini, "trunk_angular_velocity", src, "initial")
     joints = ini.get("joints", {})
-    _named_tables(joints, TORQUE_JOINTS, src, "initial.joints", required=False)
+    named_tables(joints, TORQUE_JOINTS, src, "initial.joints", required=False)
     for name, t in joints.items():
         w = f"initial.joints.{name}"
-        _unknown(t, _INIT_J, src, w)
-        _num(t, "angle", src, w)
-        _num(t, "velocity", src, w)
+        unknown_keys(t, _INIT_J, src, w)
+        number(t, "angle", src, w)
+        number(t, "velocity", src, w)
 
-    rel = _table(data, "release", src)
-    _unknown(rel, _REL, src, "release")
-    _num(rel, "shoulder_angle", src, "release")
-    _num(rel, "max_time", src, "release", positive=True)
+    rel = table(data, "release", src)
+    unknown_keys(rel, _REL, src, "release")
+    number(rel, "shoulder_angle", src, "release")
+    number(rel, "max_time", src, "release", positive=True)
+
+    if "torque" in data:
+        validate_torque(table(data, "torque", src), src)
+
+
+def validate_torque(tab: dict, src: str) -> None:
+    """The ``[torque]`` table (docs/torque-model.md): its option names, and every generator,
+    activation and passive parameter through the packers the simulator uses
+    (fastbowl.muscles.pack). The activation bounds of Table 8.1 are checked when a run starts
+    (a run may allow profiles outside them)."""
+    from fastbowl.muscles.pack import pack_activations, pack_generators, pack_passive
+
+    unknown_keys(tab, _TORQUE, src, "torque")
+    choice(tab, "differential_activation_velocity", DIFFERENTIAL_ACTIVATION_VELOCITIES, src,
+           "torque", default=DIFFERENTIAL_ACTIVATION_VELOCITIES[0])
+    choice(table(tab, "passive", src, "torque"), "front_mtp_model", FRONT_MTP_MODELS, src,
+           "torque.passive", default=FRONT_MTP_MODELS[0])
+    pack_generators(tab, src)
+    pack_activations(tab, src, allow_out_of_bounds=True)
+    pack_passive(tab, src)

@@ -60,6 +60,17 @@ def _bad_file(tmp_path, old, new):
     ("[segments.front_toes]", "[segments.front_tooes]", "segments.front_tooes", "unknown name"),
     ("[drivers.back_knee]", "[drivers.back_kneee]", "drivers.back_kneee", "unknown name"),
     ("[ball]\nmass = 0.163", "[ball]\nmass = 0.163\ncolour = 1", "ball.colour", "unknown key"),
+    # the [torque] table is validated when the file is loaded, its option names included
+    ('differential_activation_velocity = "contractile"', 'differential_activation_velocity = "cc"',
+     "torque.differential_activation_velocity", '"contractile" or "joint"'),
+    ('\nfront_mtp_model = "locked"', '\nfront_mtp_model = "glued"', "torque.passive.front_mtp_model",
+     '"spring" or "locked"'),
+    ("[torque.generators.front_knee_flexion]\nT0 = 188.0",
+     "[torque.generators.front_knee_flexion]\nT0 = -188.0",
+     "torque.generators.front_knee_flexion.T0", "positive"),
+    ('differential_activation_velocity = "contractile"',
+     'differential_activation_velocity = "contractile"\nstrength = 1.0', "torque.strength",
+     "unknown key"),
 ])
 def test_bad_bowler_file_is_a_clear_error_and_writes_nothing(tmp_path, capsys, old, new, field, reason):
     bad = _bad_file(tmp_path, old, new)

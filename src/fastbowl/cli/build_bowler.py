@@ -35,12 +35,13 @@ def run(args: argparse.Namespace) -> int:
 
     from fastbowl.errors import InputError
     from fastbowl.io import atomic_write_text
-    from fastbowl.subject.assemble import assemble_bowler, check_bowler, load_base, read_fit, _read_toml
+    from fastbowl.schema import load_toml
+    from fastbowl.subject.assemble import assemble_bowler, check_bowler, load_base, read_fit
 
     base, base_label = load_base(args.base)
     inertia = None
     if args.inertia:
-        inertia = _read_toml(args.inertia)
+        inertia = load_toml(args.inertia)
         for key in ("segments", "wobbling"):
             if key not in inertia:
                 raise InputError(args.inertia, key, "missing: is this a `fastbowl inertia` fragment?")

@@ -42,14 +42,11 @@ def _pairs(items, flag):
 
 def thesis_t_iso() -> dict[str, tuple[float, str]]:
     """T_iso = T0 * a(0) of the thesis's generator fits, per measured action."""
-    import tomllib
-    from importlib import resources
-
+    from fastbowl.bowler import load_bowler
     from fastbowl.subject.actions import GENERATORS_OF
     from fastbowl.subject.torque_surface import isometric_peak
 
-    path = resources.files("fastbowl.muscles") / "felton2014_torque.toml"
-    gens = tomllib.loads(path.read_text())["torque"]["generators"]
+    gens = load_bowler("felton2014")["torque"]["generators"]
     out = {}
     for action, names in GENERATORS_OF.items():
         g = gens[names[0]]

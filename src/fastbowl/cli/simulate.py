@@ -75,17 +75,10 @@ def _read_torques(path: str):
 
 
 def _read_activations(path: str):
-    import tomllib
-
     from fastbowl.errors import InputError
+    from fastbowl.schema import load_toml
 
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except OSError as exc:
-        raise InputError(path, None, f"cannot read: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(path, None, f"not valid TOML: {exc}") from None
+    data = load_toml(path)
     acts = data.get("activations", data.get("torque", {}).get("activations"))
     if not isinstance(acts, dict):
         raise InputError(path, "activations", "missing table ([activations.<action>])")

@@ -13,10 +13,11 @@ from typing import NamedTuple
 import numpy as np
 from scipy.interpolate import PPoly, make_interp_spline
 
-from fastbowl.bowler import Bowler
+from fastbowl.bowler import FRONT_MTP_MODELS, Bowler
 from fastbowl.errors import InputError
 from fastbowl.model import layout as L
 from fastbowl.model.layout import DRIVEN_IN_TORQUE_MODE, JOINTS, N_CONTACT, N_JOINTS
+from fastbowl.schema import choice
 
 MAXNZ = 16  # most coordinates any point depends on (checked in build)
 
@@ -202,10 +203,8 @@ def front_mtp_locked(bowler: Bowler) -> bool:
     """``[torque.passive] front_mtp_model = "locked"``: the front MTP is held at its initial
     angle (the limit of its stiff spring, which the thesis used to keep the angle from changing,
     section 6.3.2); "spring" (default) integrates the 95868 Nm/rad spring on the toe."""
-    v = bowler.get("torque", {}).get("passive", {}).get("front_mtp_model", "spring")
-    if v not in ("spring", "locked"):
-        raise InputError(bowler.path, "torque.passive.front_mtp_model",
-                         f'must be "spring" or "locked", got {v!r}')
+    v = choice(bowler.get("torque", {}).get("passive", {}), "front_mtp_model", FRONT_MTP_MODELS,
+               bowler.path, "torque.passive", default=FRONT_MTP_MODELS[0])
     return v == "locked"
 
 

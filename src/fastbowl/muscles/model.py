@@ -246,11 +246,11 @@ def initial_cc_angles(ang0, angvel0, gen, act, t0: float = 0.0) -> np.ndarray:
 
 # Python-side builders live in fastbowl.muscles.pack; re-exported here for the simulator.
 from fastbowl.muscles.pack import (  # noqa: E402
-    load_thesis_torque_table, pack_activations, pack_generators, pack_passive, pack_torque_model,
+    pack_activations, pack_generators, pack_passive, pack_torque_model,
 )
 
 __all__ = [
     "ACTIONS", "ANGLES", "GENERATORS", "TAU_COORDS", "joint_torques", "joint_torques_detail",
     "initial_cc_angles", "initial_cc_kernel", "pack_generators", "pack_activations", "pack_passive",
-    "pack_torque_model", "load_thesis_torque_table",
+    "pack_torque_model",
 ]

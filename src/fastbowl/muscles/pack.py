@@ -21,11 +21,6 @@ Every problem raises :class:`~fastbowl.errors.InputError` naming the file, the k
 
 from __future__ import annotations
 
-import math
-import tomllib
-from pathlib import Path
-from typing import Any
-
 import numpy as np
 
 from fastbowl.errors import InputError
@@ -36,10 +31,10 @@ from fastbowl.muscles.passive import (
     MTP_Q0, PAS_N, RE_ANKLE, RE_HIP, RE_KNEE,
 )
 from fastbowl.muscles.torque_surface import GEN_NCOL, K_ECC, T0, pack_surface_row
+from fastbowl.schema import DOC_KEYS as _DOC
+from fastbowl.schema import number, unknown_keys
+from fastbowl.schema import table as _table
 
-THESIS_TORQUE_FILE = Path(__file__).with_name("felton2014_torque.toml")
-
-_DOC = {"source", "stand_in", "reasoning", "notes"}
 GEN_REQUIRED = ("T0", "Tmax", "omega_max", "omega_c", "a_min", "m", "omega_1", "k2", "theta_opt",
                 "sec_stiffness")
 GEN_OPTIONAL = ("k_ecc", "omega_cc_min", "omega_cc_max", "theta_offset")
@@ -53,48 +48,18 @@ PASSIVE_BLOCKS = {"riener_edrich_ankle": (RE_ANKLE, ANKLE_KEYS),
                   "riener_edrich_hip": (RE_HIP, HIP_KEYS)}
 
 
-def _table(parent: Any, key: str, source: str | None, where: str) -> dict:
-    if not isinstance(parent, dict) or key not in parent:
-        raise InputError(source, f"{where}.{key}" if where else key, "missing table")
-    t = parent[key]
-    if not isinstance(t, dict):
-        raise InputError(source, f"{where}.{key}", "must be a table")
-    return t
-
-
-def _number(t: dict, key: str, source: str | None, where: str, positive: bool = False,
-            nonneg: bool = False) -> float:
-    if key not in t:
-        raise InputError(source, f"{where}.{key}", "missing")
-    v = t[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise InputError(source, f"{where}.{key}", f"must be a finite number, got {v!r}")
-    if positive and v <= 0:
-        raise InputError(source, f"{where}.{key}", f"must be positive, got {v!r}")
-    if nonneg and v < 0:
-        raise InputError(source, f"{where}.{key}", f"must not be negative, got {v!r}")
-    return float(v)
-
-
-def _check_names(t: dict, allowed, source, where, kind):
-    for k in t:
-        if k not in allowed:
-            raise InputError(source, f"{where}.{k}", f"unknown {kind}; expected one of "
-                             + ", ".join(sorted(a for a in allowed if a not in _DOC)))
-
-
 def pack_generators(table: dict, source: str | None = None) -> np.ndarray:
     """``gen`` float64[13, GEN_NCOL] from the ``[torque]`` table (rows: layout.ACTIONS)."""
     from fastbowl.muscles.model import GEN_OFFSET
 
     gens = _table(table, "generators", source, "torque")
-    _check_names(gens, set(GENERATORS), source, "torque.generators", "generator (joint action)")
+    unknown_keys(gens, set(GENERATORS), source, "torque.generators", "generator (joint action)")
     gen = np.zeros((len(ACTIONS), GEN_NCOL))
     for i, action in enumerate(GENERATORS):
         where = f"torque.generators.{action}"
         g = _table(gens, action, source, "torque.generators")
-        _check_names(g, set(GEN_REQUIRED) | set(GEN_OPTIONAL) | _DOC, source, where, "key")
-        v = {k: _number(g, k, source, where, positive=k in ("T0", "omega_max", "omega_c", "m",
+        unknown_keys(g, set(GEN_REQUIRED) | set(GEN_OPTIONAL) | _DOC, source, where, "key")
+        v = {k: number(g, k, source, where, positive=k in ("T0", "omega_max", "omega_c", "m",
                                                               "sec_stiffness"))
              for k in GEN_REQUIRED}
         if v["Tmax"] <= v["T0"]:
@@ -103,21 +68,21 @@ def pack_generators(table: dict, source: str | None = None) -> np.ndarray:
             raise InputError(source, f"{where}.a_min", f"must be in (0, 1], got {v['a_min']:g}")
         if v["k2"] < 0.0:
             raise InputError(source, f"{where}.k2", f"must not be negative, got {v['k2']:g}")
-        k_ecc = _number(g, "k_ecc", source, where, positive=True) if "k_ecc" in g else K_ECC
-        w_lo = _number(g, "omega_cc_min", source, where) if "omega_cc_min" in g else None
-        w_hi = _number(g, "omega_cc_max", source, where) if "omega_cc_max" in g else None
+        k_ecc = number(g, "k_ecc", source, where, positive=True) if "k_ecc" in g else K_ECC
+        w_lo = number(g, "omega_cc_min", source, where) if "omega_cc_min" in g else None
+        w_hi = number(g, "omega_cc_max", source, where) if "omega_cc_max" in g else None
         if w_lo is not None and w_lo >= 0.0:
             raise InputError(source, f"{where}.omega_cc_min", "must be negative (eccentric)")
         if w_hi is not None and w_hi <= 0.0:
             raise InputError(source, f"{where}.omega_cc_max", "must be positive (concentric)")
-        off = _number(g, "theta_offset", source, where) if "theta_offset" in g else GEN_OFFSET[i]
+        off = number(g, "theta_offset", source, where) if "theta_offset" in g else GEN_OFFSET[i]
         gen[i] = pack_surface_row(v["T0"], v["omega_max"], v["omega_c"], v["a_min"], v["m"],
                                   v["omega_1"], v["k2"], v["theta_opt"], Tmax=v["Tmax"],
                                   k_sec=v["sec_stiffness"], k_ecc=k_ecc, omega_lo=w_lo,
                                   omega_hi=w_hi, theta_offset=off)
     bs = _table(table, "bowling_shoulder", source, "torque")
-    _check_names(bs, {"max_torque"} | _DOC, source, "torque.bowling_shoulder", "key")
-    gen[BOWLING_SHOULDER, T0] = _number(bs, "max_torque", source, "torque.bowling_shoulder",
+    unknown_keys(bs, {"max_torque"} | _DOC, source, "torque.bowling_shoulder", "key")
+    gen[BOWLING_SHOULDER, T0] = number(bs, "max_torque", source, "torque.bowling_shoulder",
                                         positive=True)
     return gen
 
@@ -127,13 +92,13 @@ def pack_activations(table: dict, source: str | None = None,
     """``act`` float64[13, 7] from the ``[torque]`` table (rows: layout.ACTIONS), bounds-checked
     against Table 8.1 unless ``allow_out_of_bounds``."""
     acts = _table(table, "activations", source, "torque")
-    _check_names(acts, set(ACTIONS), source, "torque.activations", "joint action")
+    unknown_keys(acts, set(ACTIONS), source, "torque.activations", "joint action")
     act = np.zeros((len(ACTIONS), ACT_NCOL))
     for i, action in enumerate(ACTIONS):
         where = f"torque.activations.{action}"
         a = _table(acts, action, source, "torque.activations")
-        _check_names(a, set(COLUMNS) | _DOC, source, where, "key")
-        vals = {c: _number(a, c, source, where) for c in COLUMNS}
+        unknown_keys(a, set(COLUMNS) | _DOC, source, where, "key")
+        vals = {c: number(a, c, source, where) for c in COLUMNS}
         check_activation_bounds(action, vals, source=source,
                                 allow_out_of_bounds=allow_out_of_bounds)
         act[i] = [vals[c] for c in COLUMNS]
@@ -144,17 +109,17 @@ def pack_passive(table: dict, source: str | None = None) -> np.ndarray:
     """``passive`` float64[PAS_N] from the ``[torque]`` table's ``passive`` subtable."""
     p = _table(table, "passive", source, "torque")
     where = "torque.passive"
-    _check_names(p, set(PASSIVE_SCALARS) | set(PASSIVE_BLOCKS)
+    unknown_keys(p, set(PASSIVE_SCALARS) | set(PASSIVE_BLOCKS)
                  | {"front_mtp_rest_q21", "front_mtp_model"} | _DOC, source, where, "key")
     out = np.zeros(PAS_N)
     for k, idx in PASSIVE_SCALARS.items():
-        out[idx] = _number(p, k, source, where, nonneg=True)
-    out[MTP_Q0] = _number(p, "front_mtp_rest_q21", source, where) if "front_mtp_rest_q21" in p else 0.0
+        out[idx] = number(p, k, source, where, nonneg=True)
+    out[MTP_Q0] = number(p, "front_mtp_rest_q21", source, where) if "front_mtp_rest_q21" in p else 0.0
     for k, (start, keys) in PASSIVE_BLOCKS.items():
         blk = _table(p, k, source, where)
-        _check_names(blk, set(keys) | _DOC, source, f"{where}.{k}", "coefficient")
+        unknown_keys(blk, set(keys) | _DOC, source, f"{where}.{k}", "coefficient")
         for j, c in enumerate(keys):
-            out[start + j] = _number(blk, c, source, f"{where}.{k}")
+            out[start + j] = number(blk, c, source, f"{where}.{k}")
     return out
 
 
@@ -162,9 +127,3 @@ def pack_torque_model(table: dict, source: str | None = None, allow_out_of_bound
     """(gen, act, passive) from a ``[torque]`` table."""
     return (pack_generators(table, source), pack_activations(table, source, allow_out_of_bounds),
             pack_passive(table, source))
-
-
-def load_thesis_torque_table() -> dict:
-    """The ``[torque]`` table of felton2014_torque.toml (the thesis values)."""
-    with open(THESIS_TORQUE_FILE, "rb") as f:
-        return tomllib.load(f)["torque"]

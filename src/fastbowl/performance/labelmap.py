@@ -16,11 +16,10 @@ entry by entry (points it does not name keep the default). Labels match exactly,
 
 from __future__ import annotations
 
-import tomllib
-
 import numpy as np
 
 from fastbowl.errors import InputError
+from fastbowl.schema import load_toml, table, unknown_keys
 
 #: The points fastbowl needs, in model order (conventions.md §1, §3).
 POINTS = (
@@ -70,19 +69,11 @@ def load_map(path: str | None) -> dict[str, list]:
     out = {k: list(v) for k, v in DEFAULT_MAP.items()}
     if path is None:
         return out
-    try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except FileNotFoundError:
-        raise InputError(str(path), None, "no such file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(str(path), None, f"not valid TOML: {exc}") from None
-    extra = set(doc) - {"points"}
-    if extra:
-        raise InputError(str(path), ", ".join(sorted(extra)), "unknown table (a label map has only [points])")
-    for name, alts in doc.get("points", {}).items():
-        if name not in POINTS:
-            raise InputError(str(path), f"points.{name}", f"unknown point; known: {', '.join(POINTS)}")
+    doc = load_toml(path)
+    unknown_keys(doc, {"points"}, str(path), "", "table")
+    pts = table(doc, "points", str(path)) if "points" in doc else {}
+    unknown_keys(pts, POINTS, str(path), "points", "point")
+    for name, alts in pts.items():
         if isinstance(alts, str):
             alts = [alts]
         if not isinstance(alts, list) or not alts or not all(

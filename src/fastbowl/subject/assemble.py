@@ -13,24 +13,14 @@ from __future__ import annotations
 import copy
 import json
 import math
-import tomllib
-from importlib import resources
 from pathlib import Path
 
 from fastbowl.errors import InputError
+from fastbowl.schema import load_toml
 from fastbowl.subject.actions import generators_for
 
 FIT_KEYS = ("T0", "Tmax", "omega_max", "omega_c", "a_min", "m", "omega_1", "k2", "theta_opt")
 COPIED_TABLES = ("gravity", "contact", "ball", "trunk_functions", "drivers", "initial", "release")
-
-
-def _read_toml(path: str | Path) -> dict:
-    try:
-        return tomllib.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise InputError(str(path), None, "file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(str(path), None, f"not valid TOML: {exc}") from None
 
 
 def load_base(name_or_path: str) -> tuple[dict, str]:
@@ -42,12 +32,11 @@ def load_base(name_or_path: str) -> tuple[dict, str]:
         path = builtin_path(name_or_path)
         if not path.exists():
             raise InputError("--base", None, f"no built-in bowler {name_or_path!r}")
-    data = _read_toml(path)
+    data = load_toml(path)
     label = f"built-in bowler {name_or_path}" if not Path(name_or_path).suffix else str(path)
     if "torque" not in data:
-        # The thesis's [torque] section is kept beside the torque model until it is merged.
-        text = (resources.files("fastbowl.muscles") / "felton2014_torque.toml").read_text()
-        data["torque"] = tomllib.loads(text)["torque"]
+        # the thesis's [torque] section: the built-in bowler's own
+        data["torque"] = load_toml(builtin_path("felton2014"))["torque"]
     return data, label
 
 

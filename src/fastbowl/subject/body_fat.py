@@ -10,10 +10,10 @@ calf skinfolds. The thesis bowler's 7.7% corresponds to S = 48.7 mm with the mal
 from __future__ import annotations
 
 import math
-import tomllib
 from pathlib import Path
 
 from fastbowl.errors import InputError
+from fastbowl.schema import load_toml
 
 SITES = ("triceps", "subscapular", "supraspinale", "abdominal", "thigh", "calf")
 _COEFFICIENTS = {"male": (0.1051, 2.585), "female": (0.1548, 3.580)}
@@ -35,12 +35,7 @@ def read_skinfolds(path: str | Path) -> tuple[dict[str, float], str]:
     Raises InputError naming the site for a missing, unknown, non-numeric or implausible value.
     """
     src = str(path)
-    try:
-        data = tomllib.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise InputError(src, None, "file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(src, None, f"not valid TOML: {exc}") from None
+    data = load_toml(path)
     sex = data.pop("sex", "male")
     if sex not in _COEFFICIENTS:
         raise InputError(src, "sex", f"must be 'male' or 'female', got {sex!r}")

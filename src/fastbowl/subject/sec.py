@@ -14,12 +14,12 @@ reference height; moment arms by the height over their own reference height.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
 from fastbowl.errors import InputError
+from fastbowl.schema import load_toml
 
 #: SEC strain at maximal isometric torque (Finni and Komi 2002; thesis section 6.2.1.5).
 SEC_STRAIN = 0.05
@@ -89,12 +89,7 @@ def load_architecture(path: str | Path | None = None) -> Architecture:
     """Read and check a muscle-architecture TOML (format of the shipped ``felton2014_muscles.toml``)."""
     path = Path(path) if path is not None else default_architecture_path()
     src = str(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(src, None, "file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(src, None, f"not valid TOML: {exc}") from None
+    data = load_toml(path)
     regions = data.get("regions", {})
     rows = data.get("muscle")
     if not isinstance(rows, list) or not rows:
