@@ -107,7 +107,8 @@ def test_isometric_peak_reproduces_appendix_6(packed):
 def test_agrees_with_subject_numpy_version(thesis_table, packed):
     """Cross-check with src/fastbowl/subject/torque_surface.py (another engineer's numpy version)
     where T_theta >= 0 (that version does not clip T_theta at zero)."""
-    sub = pytest.importorskip("fastbowl.subject.torque_surface")
+    from fastbowl.subject import torque_surface as sub
+
     gen = packed[0]
     for i, name in enumerate(GENERATORS):
         g = thesis_table["generators"][name]

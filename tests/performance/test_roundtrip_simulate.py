@@ -21,7 +21,8 @@ FRAME = 1 / 300
 
 @pytest.fixture(scope="module")
 def sim():
-    simulate = pytest.importorskip("fastbowl.simulate").simulate
+    from fastbowl.simulate import simulate
+
     res = simulate("felton2014", mode="angle", output_dt=1 / 1500, after_release_s=0.05)
     assert res.release_time is not None
     return res
@@ -83,7 +84,6 @@ def test_com_velocity_before_impact(trip, sim):
 
 
 def test_synth_cli_writes_a_trial(tmp_path, capsys):
-    pytest.importorskip("fastbowl.simulate")
     import json
 
     f = tmp_path / "demo.c3d"

@@ -68,7 +68,11 @@ def matched():
 
 
 def test_matched_trial_reproduces_the_recorded_delivery(matched):
-    """The built-in bowler, torque-driven with the Appendix 11 activations and initial conditions
+    """Regression: the stand-ins were calibrated (tools/calibrate_matched.py) to bring these
+    figures near the recorded trial, so passing shows the calibration still holds, not that the
+    model predicts them; test_matched_trial_figures_are_pinned pins the values themselves.
+
+    The built-in bowler, torque-driven with the Appendix 11 activations and initial conditions
     (stand-ins calibrated by tools/calibrate_matched.py), against the recorded trial 1 with the
     issue's tolerances: ball 35.3 m/s +-3% (thesis section 8.4: S4 0.03 %), COM velocity at
     release (2.99, 0.50) m/s +-0.3 m/s per component (Table 5.4), net impulse (-195, +166) N s
@@ -82,6 +86,19 @@ def test_matched_trial_reproduces_the_recorded_delivery(matched):
     assert s["net_impulse_Ns"][1] == pytest.approx(166.0, rel=0.15)
     # the thesis's contact phase (FFC to release) of fast bowlers is about 0.1 s (Figure 8.11)
     assert 0.08 < s["release_time_s"] < 0.16
+
+
+def test_matched_trial_figures_are_pinned(matched):
+    """Regression: the matched trial's figures as the simulator gives them today (default
+    tolerances, ark436), pinned to 1e-9 relative: a change in the model, the force laws, the
+    tables or the integrator shows here first. Update only with the reason in the commit."""
+    s = matched.summary
+    assert s["ball_release_speed_mps"] == pytest.approx(35.221379505397095, rel=1e-9)
+    assert s["com_velocity_release_mps"] == pytest.approx([3.1462861750053075, 0.5918240612968747],
+                                                          rel=1e-9)
+    assert s["net_impulse_Ns"] == pytest.approx([-183.4187998796276, 172.0812601091313], rel=1e-9)
+    assert s["release_time_s"] == pytest.approx(0.1158147190607588, rel=1e-9)
+    assert s["peak_grf_N"] == pytest.approx([-4301.309182138269, 5610.38288610599], rel=1e-9)
 
 
 def test_matched_trial_incurs_no_penalties(matched):

@@ -166,7 +166,8 @@ def test_implausible_mass_is_rejected(cli, tmp_path):
 def test_fragment_is_accepted_by_the_bowler_loader(cli, tmp_path):
     # Integration: the fragment's [segments]/[wobbling] replace the built-in bowler's and the
     # simulator's loader (fastbowl.bowler.validate) accepts the result.
-    bowler = pytest.importorskip("fastbowl.bowler")
+    from fastbowl import bowler
+
     out = tmp_path / "f.toml"
     assert cli(["inertia", YEADON / "male2.txt", "--mass", "80", "--body-fat", "9", "--out", out])[0] == 0
     frag = tomllib.loads(out.read_text())

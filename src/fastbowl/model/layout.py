@@ -61,15 +61,17 @@ ANATOMICAL_TO_Q = {j: (s, -s * c, None if f is None else (f, -s))
 
 
 def anatomical_angle(joint: str, q, f=0.0):
-    """A from q (and F, the value of the joint's function of the trunk angle, if it has one);
-    numpy arrays or floats. Evaluated as ``(sign * q + offset) + F``."""
-    s, c, _ = ANATOMICAL[joint]
-    return s * q + c + f
+    """A from q (and F, the value of the joint's function of the trunk angle; ignored for a joint
+    without one); numpy arrays or floats. Evaluated as ``(sign * q + offset) + F``."""
+    s, c, func = ANATOMICAL[joint]
+    a = s * q + c
+    return a if func is None else a + f
 
 
 def joint_coordinate(joint: str, a, f=0.0, *, rate: bool = False):
     """q from A (the inverse of anatomical_angle); ``rate``: dq/dt from dA/dt and dF/dt (no
-    constant). Evaluated as ``(sign * A + constant) + function_sign * F``."""
+    constant; F ignored for a joint without a function). Evaluated as
+    ``(sign * A + constant) + function_sign * F``."""
     s, c, fs = ANATOMICAL_TO_Q[joint]
     q = s * a + (0.0 if rate else c)
     return q if fs is None else q + fs[1] * f
