@@ -211,7 +211,7 @@ def _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces):
 @njit(cache=True, inline="always")
 def _put_x0(out_x0, i, x0):
     # element-wise: a row assignment would compile numba's shape-mismatch error path (seconds)
-    for j in range(6):
+    for j in range(L.N_CONTACT):
         out_x0[i, j] = x0[j]
 
 
@@ -284,16 +284,18 @@ def _imex_first_stage(sim, tab, k):
     if tab.imex and sim.muscles_on:
         c0 = 2 * sim.free.shape[0] + N_IMPULSE
         s = tab.b.shape[0]
-        for i in range(c0, c0 + 12):
+        for i in range(c0, c0 + L.N_SEC):
             k[0, i] = k[s - 1, i]
 
 
 def integrate_scratch(tab: Tableau, n: int):
     """The scratch arrays integrate() works in (zeros): k [stages, n] (the stages' slopes),
     v [8, n] (y, ynew, ytmp, err, yint, fprev, yprev and the state at release, y_rel),
-    c [3, 6] (x0, pen_prev, xprev), inside [6] (bool) and bounces [6] (int64)."""
-    return (np.zeros((tab.b.shape[0], n)), np.zeros((8, n)), np.zeros((3, 6)),
-            np.zeros(6, np.bool_), np.zeros(6, np.int64))
+    c [3, N_CONTACT] (x0, pen_prev, xprev), inside [N_CONTACT] (bool) and bounces [N_CONTACT]
+    (int64)."""
+    nc = L.N_CONTACT
+    return (np.zeros((tab.b.shape[0], n)), np.zeros((8, n)), np.zeros((3, nc)),
+            np.zeros(nc, np.bool_), np.zeros(nc, np.int64))
 
 
 @njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
