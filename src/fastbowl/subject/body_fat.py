@@ -9,11 +9,10 @@ calf skinfolds. The thesis bowler's 7.7% corresponds to S = 48.7 mm with the mal
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 from fastbowl.errors import InputError
-from fastbowl.schema import load_toml
+from fastbowl.schema import load_toml, number
 
 SITES = ("triceps", "subscapular", "supraspinale", "abdominal", "thigh", "calf")
 _COEFFICIENTS = {"male": (0.1051, 2.585), "female": (0.1548, 3.580)}
@@ -48,9 +47,7 @@ def read_skinfolds(path: str | Path) -> tuple[dict[str, float], str]:
     for site in SITES:
         if site not in data:
             raise InputError(src, site, "missing (the Yuhasz equation needs all six skinfolds, mm)")
-        v = data[site]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise InputError(src, site, f"not a finite number: {v!r}")
+        v = number(data, site, src, "")
         if v <= 0:
             raise InputError(src, site, f"must be positive (mm), got {v}")
         if v > MAX_SKINFOLD_MM:

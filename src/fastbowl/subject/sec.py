@@ -19,7 +19,7 @@ from importlib import resources
 from pathlib import Path
 
 from fastbowl.errors import InputError
-from fastbowl.schema import load_toml
+from fastbowl.schema import load_toml, number
 
 #: SEC strain at maximal isometric torque (Finni and Komi 2002; thesis section 6.2.1.5).
 SEC_STRAIN = 0.05
@@ -104,9 +104,7 @@ def load_architecture(path: str | Path | None = None) -> Architecture:
             if key not in row:
                 raise InputError(src, f"{where}.{key}", "missing")
         for key in _NUMERIC:
-            v = row[key]
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise InputError(src, f"{where}.{key}", f"not a finite number: {v!r}")
+            v = number(row, key, src, where)
             if v < 0 or (v == 0 and key != "pennation_deg"):
                 raise InputError(src, f"{where}.{key}", f"must be positive, got {v}")
         if row["pennation_deg"] >= 90:
