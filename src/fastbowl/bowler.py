@@ -45,7 +45,9 @@ _DRV = {"time", "angle", "start_velocity", "start_acceleration", "used_in", "sou
         "reasoning"}
 _INIT = {"front_toe", "com_velocity", "trunk_angle", "trunk_angular_velocity", "source", "joints"}
 _INIT_J = {"angle", "velocity", "source"}
-_REL = {"shoulder_angle", "max_time", "source", "stand_in", "reasoning"}
+_REL = {"shoulder_angle", "max_time", "rule", "landing_distance", "ground_height", "source",
+        "stand_in", "reasoning"}
+RELEASE_RULES = ("shoulder_angle", "landing_distance")
 _TORQUE = {"generators", "bowling_shoulder", "activations", "passive",
            "differential_activation_velocity"}
 #: [torque] differential_activation_velocity: where the differential activation a(omega) of eq 6.5
@@ -215,6 +217,10 @@ def validate(data: dict, src: str) -> None:
     unknown_keys(rel, _REL, src, "release")
     number(rel, "shoulder_angle", src, "release")
     number(rel, "max_time", src, "release", positive=True)
+    rule = choice(rel, "rule", RELEASE_RULES, src, "release", default=RELEASE_RULES[0])
+    if rule == "landing_distance":
+        number(rel, "landing_distance", src, "release", positive=True)
+    number(rel, "ground_height", src, "release", required=False)
 
     if "torque" in data:
         validate_torque(table(data, "torque", src), src)
