@@ -19,6 +19,7 @@ from fastbowl.bowler import JOINTS, TORQUE_JOINTS, Bowler, load_bowler
 from fastbowl.errors import InputError
 from fastbowl.model import Model, build_model
 from fastbowl.model import layout as L
+from fastbowl.forces import contact_energy, grip_energy, spring_energy
 from fastbowl.simulate import integrator as I
 from fastbowl.simulate.kernel import NQ, TRUNK, free_system, free_tables, full_from_free, new_work
 from fastbowl.simulate.tableaus import METHODS
@@ -28,15 +29,6 @@ STATUS_TEXT = {I.RELEASED: "ok", I.NO_RELEASE: "ok", I.DIVERGED_NONFINITE: "dive
 STATUS_REASON = {I.RELEASED: "ball released", I.NO_RELEASE: "reached max_time without release",
                  I.DIVERGED_NONFINITE: "non-finite state", I.DIVERGED_STEP: "step size collapsed",
                  I.DIVERGED_STEPS: "too many steps", I.DIVERGED_SOLVE: "mass matrix not positive definite"}
-
-#: anatomical angle of each joint from the full q (conventions.md section 5); hips and shoulders
-#: use the massless-segment orientation (w.fv) and are reduced to [0, 2 pi).
-_ANAT = {name: conv for name, conv in zip(JOINTS, [
-    (1.0, math.pi, None), (1.0, math.pi, None), (-1.0, math.pi, None),
-    (1.0, -math.pi, "ARE"), (1.0, -math.pi, "ARE"), (1.0, math.pi, "ASE"),
-    (-1.0, math.pi, None), (-1.0, math.pi, None), (1.0, math.pi, "ASE"),
-    (1.0, math.pi, None), (1.0, math.pi, None), (-1.0, math.pi, None), (-1.0, math.pi, None)])}
-
 
 @dataclass
 class SimulationResult:
@@ -79,7 +71,6 @@ def initial_state(model: Model, sim: I.SimConfig, w, obs=None, offsets=None) -> 
     float64[N_IC] added to the initial values, in the layout of simulator.IC_NAMES (COM velocity,
     trunk angle and rate, then each torque-driven joint's anatomical angle and rate).
     """
-    from fastbowl.model.build import ANATOMICAL_TO_Q
     from fastbowl.simulate.simulator import N_IC
 
     obs = obs if obs is not None else _Observer(model, sim)
@@ -107,7 +98,7 @@ def initial_state(model: Model, sim: I.SimConfig, w, obs=None, offsets=None) -> 
             raise InputError(b.path, f"initial.joints.{name}",
                              "missing: this joint is free (torque-driven) and needs an initial angle")
         j = TORQUE_JOINTS.index(name)
-        sign = ANATOMICAL_TO_Q[name][0]
+        sign = L.ANATOMICAL_TO_Q[name][0]
         q[c] = joints[name]["angle"] + sign * off[4 + 2 * j]
         u[c] = joints[name]["velocity"] + sign * off[5 + 2 * j]
     for a, c in enumerate(sim.free):
@@ -320,8 +311,8 @@ def _observe(model, sim, w, times, ys, x0s, balls, info, mode, y0, full, obs):
             grf[f"{foot}_{pt}"][i] = w.grf[k]
         fvals = {"ARE": w.fv[L.FI["ARE"]], "ASE": w.fv[L.FI["ASE"]]}
         for j in JOINTS:
-            s, c, f = _ANAT[j]
-            a = s * w.q[L.CI[j]] + c + (fvals[f] if f else 0.0)
+            f = L.ANATOMICAL[j][2]
+            a = L.anatomical_angle(j, w.q[L.CI[j]], fvals[f] if f else 0.0)
             angles[j][i] = a % (2 * math.pi) if f else a
         angles["trunk"][i] = w.q[TRUNK]
         for j in JOINTS:
@@ -332,17 +323,16 @@ def _observe(model, sim, w, times, ys, x0s, balls, info, mode, y0, full, obs):
         pe = -kd.gravity * (mass * w.pos[bp, 1]).sum()
         ws = 0.0
         for s_ in range(kd.spring_p.shape[0]):
-            r = w.pos[kd.spring_w[s_]] - w.pos[kd.spring_p[s_]]
-            ws += 0.25 * kd.spring_k[s_] * (r @ r) ** 2
+            rx, ry = w.pos[kd.spring_w[s_]] - w.pos[kd.spring_p[s_]]
+            ws += spring_energy(kd.spring_k[s_], rx, ry)
         bs = 0.0
         if balls[i]:
-            bs = 0.5 * kd.ball_k * ((w.q[L.CI["ball_along"]] - kd.ball_q0) ** 2 + w.q[L.CI["ball_perp"]] ** 2)
+            bs = grip_energy(kd.ball_k, kd.ball_q0, w.q[L.CI["ball_along"]], w.q[L.CI["ball_perp"]])
         cs = 0.0
         if sim.contact_on:
-            for k in range(6):
-                pen = kd.contact_par[k, 0] - w.pos[kd.contact_pt[k], 1]
-                if pen > 0:
-                    cs += 0.5 * kd.contact_par[k, 1] * pen * pen
+            for k in range(L.N_CONTACT):
+                cs += contact_energy(kd.contact_par[k, 0], kd.contact_par[k, 1],
+                                     w.pos[kd.contact_pt[k], 1])
         energy["kinetic"][i] = ke
         energy["gravity"][i] = pe
         energy["wobbling_springs"][i] = ws

@@ -18,7 +18,6 @@ import tomlkit
 from fastbowl.bowler import Bowler, builtin_path, load_bowler
 from fastbowl.errors import InputError
 from fastbowl.model import layout as L
-from fastbowl.model.build import ANATOMICAL_TO_Q
 from fastbowl.muscles.layout import ACTIONS
 from fastbowl.muscles.pack import PASSIVE_BLOCKS, PASSIVE_SCALARS
 from fastbowl.simulate.simulator import ACT_COLUMNS, CONTACT_COLUMNS, IC_NAMES
@@ -128,7 +127,7 @@ def apply_values(doc, table, x, base_sim, trial=None) -> dict:
                     _set(doc, ("initial", key), float(ini[key]) + float(off[k]), touched)
             for k in range(4, len(IC_NAMES), 2):
                 joint = IC_NAMES[k][: -len("_angle")]
-                sign = ANATOMICAL_TO_Q[joint][0]
+                sign = L.ANATOMICAL_TO_Q[joint][0]
                 for d, key in ((off[k], "angle"), (off[k + 1], "velocity")):
                     if d:
                         j = ini["joints"][joint]
