@@ -117,10 +117,11 @@ def run(args: argparse.Namespace) -> int:
         if against.bowler is not None and against.bowler != bowler.name:
             raise InputError(str(Path(args.performance) / "performance.json"), "source.bowler",
                              f"processed for bowler {against.bowler!r}, not {bowler.name!r}")
-        sim = Simulator(bowler, "torque", performance=args.performance)
     else:
         against = read_targets(args.targets)
-        sim = Simulator(bowler, "torque")
+    # the model's inputs (initial conditions, angle-driven joints, trunk functions) are the
+    # bowler file's, so that OUT/bowler.toml alone reproduces the match (docs/match.md)
+    sim = Simulator(bowler, "torque")
     overrides = _read_bounds(args.bounds) if args.bounds else None
     table = matching_table(sim, overrides, source=args.bounds)
     fun = MatchObjective(sim, table, against)
@@ -144,8 +145,7 @@ def run(args: argparse.Namespace) -> int:
 
     how = (f"matched by `fastbowl match` ({args.method}, seed {args.seed}, {res.nfev} evaluations, "
            f"score {s['score_percent']:.3f} % against {'performance ' + args.performance if args.performance else 'targets ' + args.targets})")
-    reproduce = f"fastbowl simulate --bowler OUT/bowler.toml --mode torque" + (
-        f" --performance {args.performance}" if args.performance else "")
+    reproduce = "fastbowl simulate --bowler OUT/bowler.toml --mode torque"
     summary = result.summary
     out = {
         "score_percent": s["score_percent"],
