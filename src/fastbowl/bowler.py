@@ -38,7 +38,8 @@ DRIVEN_IN_TORQUE_MODE = JOINTS[9:]
 
 _META = {"name", "description", "format_version", "bowling_arm", "front_leg", "source"}
 _SEG = {"mass", "length", "com", "inertia", "source", "stand_in", "reasoning"}
-_FOOT = _SEG | {"mtp_heel", "triangle_angle", "com_along_heel", "com_normal"}
+_FOOT_NUMBERS = {"mass", "length", "inertia", "mtp_heel", "triangle_angle", "com_along_heel", "com_normal"}
+_FOOT = _SEG | _FOOT_NUMBERS | {"thesis_value"}
 _WOB = {"mass", "com", "inertia", "stiffness", "damping", "source", "length", "stand_in", "reasoning"}
 _CONTACT = {"natural_length", "vertical_stiffness", "vertical_damping", "horizontal_stiffness",
             "horizontal_damping", "source", "stand_in", "reasoning", "thesis_value"}
@@ -169,6 +170,12 @@ def validate(data: dict, src: str) -> None:
             for k in ("mtp_heel", "triangle_angle", "com_along_heel"):
                 _num(t, k, src, w, positive=True)
             _num(t, "com_normal", src, w)
+            # optional printed values of keys the file reads otherwise (with the table's reasoning)
+            if "thesis_value" in t:
+                tv = _table(t, "thesis_value", src, w)
+                _unknown(tv, _FOOT_NUMBERS, src, f"{w}.thesis_value")
+                for k in tv:
+                    _num(tv, k, src, f"{w}.thesis_value")
         else:
             com = _num(t, "com", src, w, nonneg=True)
             if com > length:
