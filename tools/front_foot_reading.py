@@ -318,6 +318,7 @@ def evaluate(d: dict, run: bool = True) -> dict:
     out["ball_release_speed_mps"] = s["ball_release_speed_mps"]
     out["ball_release_velocity_mps"] = s["ball_release_velocity_mps"]
     out["com_velocity_release_mps"] = s["com_velocity_release_mps"]
+    out["net_impulse_Ns"] = s["net_impulse_Ns"]
     out["penalties_incurred"] = {k: v for k, v in s.get("penalties", {}).items() if v > 0}
     out["front_ankle_max_deg"] = float(np.degrees(r.joint_angles["front_ankle"][upto].max()))
     return out
