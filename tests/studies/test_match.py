@@ -1,0 +1,156 @@
+"""``fastbowl match``: the 119-parameter table of 8.2, the command's outputs, seeds, bad input.
+
+Short budgets only (a few dozen torque-driven runs); the full twin experiment and the re-match
+are tools/twin_match.py and docs/match.md."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fastbowl.cli import main
+from fastbowl.simulate.simulator import Simulator
+from fastbowl.studies.matching import (MatchObjective, inert_parameters, matching_table)
+
+TARGETS = Path(__file__).resolve().parents[2] / "src/fastbowl/studies/data/felton2014_trial1_targets.toml"
+KEYS = ("score_percent", "components", "joint_rms_deg", "penalties", "penalties_incurred",
+        "ball_release_speed_mps", "ball_release_velocity_mps", "landing_distance_m", "parameters",
+        "bounds", "evaluations", "seed", "method")
+
+
+@pytest.fixture(scope="module")
+def sim():
+    return Simulator("felton2014", "torque")
+
+
+def test_table_is_the_119_of_8_2(sim):
+    t = matching_table(sim)
+    kinds = {}
+    for p in t:
+        kinds[p.argument] = kinds.get(p.argument, 0) + 1
+    assert len(t) == 119
+    assert kinds == {"initial": 10, "activations": 91, "trunk_shift": 10, "passive": 7, "release": 1}
+    b = t.bounds_dict()
+    assert b["initial.com_vx"] == [-0.1, 0.1]
+    assert b["initial.front_knee_angle"] == pytest.approx([-math.radians(1), math.radians(1)])
+    assert b["activations.front_knee_flexion.a0"] == [0.25, 0.5]
+    assert b["activations.back_hip_flexion.a0"] == [0.0, 1.0]
+    assert b["activations.bowling_shoulder_extension.a0"] == [0.0, 0.5]
+    assert b["activations.bowling_shoulder_extension.ts1"] == [-0.035, 0.2]
+    assert b["activations.front_hip_extension.ts2"] == [0.0, 0.25]
+    assert b["activations.front_hip_extension.tr2"] == [0.07, 0.25]
+    assert b["trunk_shift.pelvis_orientation.vertical"] == pytest.approx([-math.radians(7.5), math.radians(7.5)])
+    assert b["trunk_shift.shoulder_orientation.vertical"] == pytest.approx([-math.radians(5), math.radians(5)])
+    assert b["trunk_shift.pelvis_length.vertical"] == [-0.02, 0.02]
+    assert not any("hip_shoulder_length" in n for n in t.names)
+    # the built-in bowler locks the MTP: its stiffness is named inert
+    assert [t.parameters[i].name for i in inert_parameters(sim, t)] == ["passive.front_mtp_stiffness"]
+
+
+def test_objective_scores_targets_only(sim):
+    from fastbowl.scoring import read_targets
+
+    t = matching_table(sim)
+    f = MatchObjective(sim, t, read_targets(TARGETS))
+    score, comps = f(t.start(sim))
+    assert math.isfinite(score) and score > 0
+    assert set(comps) == {"S2_com_percent", "S4_ball_percent", "penalty_percent"}
+    s2, s4 = comps["S2_com_percent"], comps["S4_ball_percent"]
+    assert score == pytest.approx(math.sqrt((s2 ** 2 + s4 ** 2) / 2) + comps["penalty_percent"])
+
+
+def _match(tmp_path, name, *extra):
+    out = tmp_path / name
+    rc = main(["match", "--bowler", "felton2014", "--targets", str(TARGETS), "--out", str(out),
+               "--evaluations", "24", "--workers", "1", *extra])
+    return rc, out
+
+
+def test_match_targets_short_budget(tmp_path):
+    rc, out = _match(tmp_path, "m", "--seed", "3")
+    assert rc == 0
+    m = json.loads((out / "match.json").read_text())
+    for k in KEYS:
+        assert k in m, k
+    assert m["components_used"] == ["S2_com_percent", "S4_ball_percent"]
+    assert m["components"]["S1_force_percent"] is None and m["components"]["S6_joint_angles_deg"] is None
+    assert m["evaluations"] == 24 and m["seed"] == 3 and m["method"] == "cmaes"
+    assert m["score_percent"] < m["start_score_percent"]
+    assert len(m["parameters"]) == 119
+    for name, v in m["parameters"].items():
+        lo, hi = m["bounds"][name]
+        assert lo <= v <= hi, name
+    # the matched bowler reproduces the match's figures
+    rc = main(["simulate", "--bowler", str(out / "bowler.toml"), "--mode", "torque",
+               "--out", str(tmp_path / "sim")])
+    assert rc == 0
+    s = json.loads((tmp_path / "sim" / "summary.json").read_text())
+    assert s["ball_release_speed_mps"] == pytest.approx(m["ball_release_speed_mps"], abs=1e-6)
+    assert s["com_velocity_release_mps"] == pytest.approx(m["com_velocity_release_mps"], abs=1e-6)
+    assert s["landing_distance_m"] == pytest.approx(m["landing_distance_m"], abs=1e-3)
+    assert "fastbowl match" in (out / "bowler.toml").read_text()
+
+    # same seed -> same result
+    rc, out2 = _match(tmp_path, "m2", "--seed", "3")
+    m2 = json.loads((out2 / "match.json").read_text())
+    assert m2["parameters"] == m["parameters"] and m2["score_percent"] == m["score_percent"]
+
+
+def test_bad_targets_and_bounds(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("ball_release_speed_kph = 127.0\n")
+    rc = main(["match", "--bowler", "felton2014", "--targets", str(bad), "--out",
+               str(tmp_path / "o1"), "--evaluations", "2"])
+    assert rc == 2 and not (tmp_path / "o1").exists()
+    bounds = tmp_path / "bounds.toml"
+    bounds.write_text('"activations.front_knee_flexion.a1" = [0.0, 1.5]\n')
+    rc = main(["match", "--bowler", "felton2014", "--targets", str(TARGETS), "--bounds",
+               str(bounds), "--out", str(tmp_path / "o2"), "--evaluations", "2"])
+    assert rc == 2 and not (tmp_path / "o2").exists()
+    bounds.write_text('"activations.no_such.a1" = [0.0, 0.5]\n')
+    rc = main(["match", "--bowler", "felton2014", "--targets", str(TARGETS), "--bounds",
+               str(bounds), "--out", str(tmp_path / "o3"), "--evaluations", "2"])
+    assert rc == 2 and not (tmp_path / "o3").exists()
+
+
+@pytest.fixture(scope="module")
+def twin_folder(tmp_path_factory):
+    """A synthetic delivery of the built-in bowler with changed activations, processed."""
+    import subprocess
+    import sys
+
+    tmp = tmp_path_factory.mktemp("twin")
+    tool = Path(__file__).resolve().parents[2] / "tools/twin_match.py"
+    subprocess.run([sys.executable, str(tool), "--out", str(tmp), "--prepare-only"], check=True)
+    return tmp / "performance"
+
+
+def test_match_performance_all_six(tmp_path, twin_folder):
+    out = tmp_path / "mp"
+    rc = main(["match", "--bowler", "felton2014", "--performance", str(twin_folder), "--out",
+               str(out), "--evaluations", "24", "--workers", "1"])
+    assert rc == 0
+    m = json.loads((out / "match.json").read_text())
+    assert all(m["components"][k] is not None for k in m["components"])
+    assert len(m["components_used"]) == 6
+    assert set(m["joint_rms_deg"]) == {"front_mtp", "front_ankle", "front_knee", "front_hip",
+                                       "back_hip", "front_shoulder", "bowling_shoulder",
+                                       "bowling_elbow", "bowling_wrist"}
+    assert m["score_percent"] <= m["start_score_percent"]
+
+
+def test_performance_of_another_bowler(tmp_path, twin_folder):
+    other = tmp_path / "other"
+    shutil.copytree(twin_folder, other)
+    pj = other / "performance.json"
+    d = json.loads(pj.read_text())
+    d["source"]["bowler"] = "someone_else"
+    pj.write_text(json.dumps(d))
+    rc = main(["match", "--bowler", "felton2014", "--performance", str(other), "--out",
+               str(tmp_path / "o"), "--evaluations", "2"])
+    assert rc == 2 and not (tmp_path / "o").exists()
