@@ -188,7 +188,9 @@ def run(args: argparse.Namespace) -> int:
         if args.plot:
             from fastbowl.report.match_figures import write_match_figures
 
-            write_match_figures(tmp, result, against)
+            from fastbowl.performance.folder import read_folder
+
+            write_match_figures(tmp, result, read_folder(args.performance) if args.performance else None)
     comps = ", ".join(f"{k.split('_')[0]} {s[k]:.3g}" for k in s["components_used"])
     print(f"wrote {args.out}: score {s['score_percent']:.3f} % (start {start_score:.3f} %; {comps}; "
           f"penalties {s['penalty_percent']:.3g}) after {res.nfev} evaluations, {wall:.0f} s")
