@@ -74,6 +74,25 @@ def make_twin(out: Path, seed: int, n_gen: int, level: float, timing: float) -> 
     return changed
 
 
+def truth_score(out: Path, changed: dict) -> dict:
+    """The score of the twin's own parameters against its processed folder: what processing
+    alone leaves (the floor a match can reach)."""
+    from fastbowl.scoring import read_recording
+    from fastbowl.simulate.simulator import Simulator
+    from fastbowl.studies.matching import MatchObjective, matching_table
+
+    sim = Simulator("felton2014", "torque")
+    table = matching_table(sim)
+    x = table.base_values(sim)
+    for k, (_, v) in changed.items():
+        x[table.names.index(k)] = v
+    _, s = MatchObjective(sim, table, read_recording(out / "performance")).evaluate(x)
+    return {"score_percent": s["score_percent"],
+            "components": {k: round(s[k], 4) for k in s["components_used"]},
+            "release_time_s": s["release_time_s"],
+            "com_velocity_release_mps": s["com_velocity_release_mps"]}
+
+
 def table_rows(m: dict) -> str:
     lines = ["Table 8.3 layout          thesis   twin match"]
     for k, v in THESIS_8_3.items():
@@ -103,7 +122,9 @@ def main(argv=None) -> int:
     changed = make_twin(out, args.seed, args.generators, args.level, args.timing)
     fastbowl("synth", "--bowler", out / "twin.toml", "--mode", "torque", "--out", out / "twin.c3d")
     fastbowl("process", out / "twin.c3d", "--bowler", "felton2014", "--out", out / "performance")
-    info = {"seed": args.seed, "changed": changed}
+    info = {"seed": args.seed, "changed": changed, "truth": truth_score(out, changed)}
+    print(f"the twin's own parameters score {info['truth']['score_percent']:.3f} % against the "
+          f"processed folder: {info['truth']['components']}")
     if not args.prepare_only:
         extra = []
         if args.evaluations is not None:
