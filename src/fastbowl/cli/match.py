@@ -59,6 +59,10 @@ def _read_bounds(path):
     return flat
 
 
+#: output step of the run that times the contact order and the force trace (s)
+FINE_DT = 1e-4
+
+
 def contact_order(result) -> list[dict]:
     """Front-foot contact points in the order they first carry a vertical force (> 1 N)."""
     import numpy as np
@@ -143,6 +147,9 @@ def run(args: argparse.Namespace) -> int:
     if result.summary.get("status") != "ok":
         raise InputError(None, "match", f"the matched run failed ({result.summary.get('status')})")
 
+    # the contact order and the force trace at a 0.1 ms output step
+    fine_sim = Simulator(bowler, "torque", output_dt=FINE_DT)
+    fine = fine_sim.run(**table.kwargs(x, fine_sim), observe="summary")
     how = (f"matched by `fastbowl match` ({args.method}, seed {args.seed}, {res.nfev} evaluations, "
            f"score {s['score_percent']:.3f} % against {'performance ' + args.performance if args.performance else 'targets ' + args.targets})")
     reproduce = "fastbowl simulate --bowler OUT/bowler.toml --mode torque"
@@ -164,8 +171,8 @@ def run(args: argparse.Namespace) -> int:
         "com_velocity_ffc_mps": summary.get("com_velocity_ffc_mps"),
         "release_time_s": s["release_time_s"],
         "trunk_angle_release_deg": s["trunk_angle_release_deg"],
-        "force_trace": force_trace(result),
-        "contact_order": contact_order(result),
+        "force_trace": force_trace(fine),
+        "contact_order": contact_order(fine),
         "start_score_percent": start_score,
         "parameters": table.as_dict(x),
         "bounds": table.bounds_dict(),

@@ -3,7 +3,8 @@
 A study is a parameter table and a score function. :func:`matching_table` builds the table on a
 prepared torque-mode ``Simulator`` (bounds that are offsets or translations are relative to the
 bowler's own values); :class:`MatchObjective` runs one simulation per parameter vector and scores
-it with ``fastbowl.scoring.score(..., kind="matching")`` (eq 8.3 plus the 8.3.2 penalties) against
+it with ``fastbowl.scoring.score(..., kind="matching")`` (eq 8.3 plus the 8.3.2 penalties, and
+the two front-foot-contact rows of :data:`FOOT_PENALTIES`) against
 a :class:`~fastbowl.scoring.Recording` (``--performance``: all six components) or
 :class:`~fastbowl.scoring.Targets` (``--targets``: the components the targets define).
 
@@ -42,6 +43,7 @@ import numpy as np
 from fastbowl.errors import InputError
 from fastbowl.model import layout as L
 from fastbowl.muscles.layout import ACTIONS
+from fastbowl.scoring import PenaltyRule
 from fastbowl.muscles.passive import EL_KD, EL_KS, EL_NAT, EL_P1, EL_P2, EL_P3, MTP_K
 from fastbowl.simulate.simulator import ACT_COLUMNS, IC_NAMES
 from fastbowl.studies.parameters import Parameter, ParameterTable
@@ -216,6 +218,28 @@ def bowler_outside(sim, table: ParameterTable) -> dict[str, float]:
     return {p.name: float(v) for p, v, (lo, hi) in zip(table, x, b) if not lo <= v <= hi}
 
 
+#: penalties added to 8.3.2 (fastbowl's, the thesis prints none): the thesis's FFC is the first
+#: frame with the ground reaction above 25 N (5.5.1) and its bowler lands mid-foot first (10.1.1).
+#: The initial-condition offsets (8.2.1) turn the foot about the toe; these rows keep the run's
+#: start a front foot contact: under 25 N at t = 0 and the heel not yet touching (with the
+#: built-in foot, under 25 N at t = 0 lands the MTP before the heel: docs/front-foot.md).
+FFC_FORCE_N = 25.0
+FOOT_PENALTIES = (
+    PenaltyRule("ffc_vertical_force_excess_N", "N", 0.0, 1.0, "5.5.1 (fastbowl)", False,
+                f"front vertical force at t = 0 above {FFC_FORCE_N:g} N (1 % per N)"),
+    PenaltyRule("ffc_heel_force_N", "N", 0.0, 1.0, "10.1.1 (fastbowl)", False,
+                "front heel already loaded at t = 0 (1 % per N)"),
+)
+
+
+def foot_quantities(result) -> dict[str, float]:
+    """The quantities of :data:`FOOT_PENALTIES` from a run's first output sample."""
+    f0 = float(np.asarray(result.grf["front_total"])[0, 1])
+    h0 = float(np.asarray(result.grf["front_heel"])[0, 1])
+    return {"ffc_vertical_force_excess_N": max(0.0, f0 - FFC_FORCE_N),
+            "ffc_heel_force_N": max(0.0, h0)}
+
+
 class MatchObjective:
     """``fun(x) -> (score %, components)`` for ``fastbowl.optimise.minimize``: one torque-driven
     run with the table's values, scored by eq 8.3 (+ 8.3.2 penalties) against ``against``.
@@ -229,10 +253,18 @@ class MatchObjective:
 
     def evaluate(self, x, observe: str = "summary"):
         """(result, score dict) of the run with values x."""
-        from fastbowl.scoring import score
+        from fastbowl.scoring import apply_penalties, score
 
         r = self.sim.run(**self.table.kwargs(x, self.sim), observe=observe)
-        return r, score(r, self.against, "matching")
+        s = score(r, self.against, "matching")
+        q = foot_quantities(r)
+        total, per = apply_penalties(q, FOOT_PENALTIES)
+        s["penalties"] = {**s["penalties"], **per}
+        s["penalty_quantities"] = {**s["penalty_quantities"], **q}
+        s["penalty_percent"] += total
+        s["score_percent"] += total
+        s["penalties_incurred"] = any(v != 0.0 for v in s["penalties"].values())
+        return r, s
 
     def __call__(self, x):
         try:
