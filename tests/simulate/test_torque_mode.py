@@ -11,7 +11,7 @@ from fastbowl.bowler import Bowler, load_bowler
 from fastbowl.cli import main
 from fastbowl.simulate import simulate
 
-APP11 = load_bowler("felton2014")["torque"]["activations"]
+ACTS = load_bowler("felton2014")["torque"]["activations"]
 
 
 def test_muscles_move_the_torque_driven_joints(felton):
@@ -22,12 +22,15 @@ def test_muscles_move_the_torque_driven_joints(felton):
     dk = np.abs(on.joint_angles["front_knee"][-1] - off.joint_angles["front_knee"][-1])
     assert dk > math.radians(0.1)
     assert on.activations is not None and set(on.activations) >= {"bowling_shoulder_extension"}
-    # Appendix 11: back hip flexion holds a0 = 0.96 until its ramp at 0.20 s; the bowling
-    # shoulder's first ramp started at ts1 = -0.01 s, so at t = 0 it is 1/10 into a 0.10 s ramp
-    assert on.activations["back_hip_flexion"][0] == pytest.approx(0.96)
-    z = 0.1
+    # the bowler's profiles (matched inside Table 8.1 from Appendix 11's): back hip flexion holds
+    # a0 until its first ramp starts after t = 0; the bowling shoulder's first ramp started before
+    # t = 0 (ts1 < 0), so at t = 0 it is -ts1/tr1 into that ramp
+    bh, bs = ACTS["back_hip_flexion"], ACTS["bowling_shoulder_extension"]
+    assert bh["ts1"] > 0 and on.activations["back_hip_flexion"][0] == pytest.approx(bh["a0"])
+    assert bs["ts1"] < 0
+    z = -bs["ts1"] / bs["tr1"]
     assert on.activations["bowling_shoulder_extension"][0] == pytest.approx(
-        0.29 + (0.98 - 0.29) * z**3 * (6 * z**2 - 15 * z + 10))
+        bs["a0"] + (bs["a1"] - bs["a0"]) * z**3 * (6 * z**2 - 15 * z + 10))
     assert "penalties" in on.summary and "front_ankle_beyond_range_deg" in on.summary["penalties"]
     # the output's joint torques are the torques that moved the joints: the bowling shoulder has
     # only its extensor, T = 71 Nm x A(t) on q29 (section 6.2.3), no passive torque
@@ -37,7 +40,7 @@ def test_muscles_move_the_torque_driven_joints(felton):
 
 
 def test_out_of_bounds_activation_is_a_clear_error(tmp_path, capsys):
-    acts = {k: dict(v) for k, v in APP11.items()}
+    acts = {k: dict(v) for k, v in ACTS.items()}
     acts["front_knee_extension"]["tr1"] = 0.01  # Table 8.1: ramp time 0.07-0.25 s
     lines = []
     for action, vals in acts.items():
@@ -68,9 +71,10 @@ def matched():
 
 
 def test_matched_trial_reproduces_the_recorded_delivery(matched):
-    """The built-in bowler, torque-driven with the Appendix 11 activations and initial conditions
-    (stand-ins calibrated by tools/calibrate_matched.py), against the recorded trial 1 with the
-    issue's tolerances: ball 35.3 m/s +-3% (thesis section 8.4: S4 0.03 %), COM velocity at
+    """The built-in bowler, torque-driven with its matched activations and initial conditions
+    (`fastbowl match --targets`, docs/match.md; the tight regression is
+    tests/studies/test_match_builtin.py), against the recorded trial 1 with the issue's first
+    tolerances: ball 35.3 m/s +-3% (thesis section 8.4: S4 0.03 %), COM velocity at
     release (2.99, 0.50) m/s +-0.3 m/s per component (Table 5.4), net impulse (-195, +166) N s
     +-15 % per component (Table 5.5, measured by the force plate)."""
     s = matched.summary
@@ -91,9 +95,9 @@ def test_matched_trial_incurs_no_penalties(matched):
 
 def test_front_foot_contact_starts_at_first_contact(matched):
     """The thesis's FFC is the first frame with the ground reaction force above 25 N (section
-    5.5.1): the built-in bowler's initial state (Appendix 9/11) with its contact natural lengths
-    (the heel read as its FFC height, bowler file [contact.front.heel]) carries less than that at
-    t = 0. With the printed heel value 0.062 m it would carry ~2.7 kN."""
+    5.5.1): the built-in bowler's matched initial state (Appendix 9/11 within the 8.2.1 offsets)
+    with its foot (docs/front-foot.md) carries less than that at t = 0 (the match penalises more:
+    fastbowl.studies.matching.FOOT_PENALTIES)."""
     grf0 = matched.grf["front_total"][0]
     assert matched.time[0] == 0.0
     assert 0.0 <= grf0[1] < 25.0, grf0

@@ -1,0 +1,130 @@
+"""The built-in bowler is the product of `fastbowl match --targets` (issue 13 item 2): its
+torque-driven run against trial 1's published figures, and its matched values inside the
+thesis's bounds (section 8.2) relative to the bowler before the match.
+
+Regression: every figure here was fitted to the targets by the match and is pinned tightly to
+what the match gave (docs/match.md, "The built-in bowler"), so a change to the simulator or the
+bowler file that moves the matched trial shows here."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fastbowl.bowler import load_bowler
+from fastbowl.scoring import read_targets
+from fastbowl.simulate.simulator import Simulator
+from fastbowl.studies.matching import (COCONTRACTION, MatchObjective, TRUNK_SHIFT_BOUNDS,
+                                       activation_bounds, matching_table)
+from fastbowl.muscles.layout import ACTIONS
+from fastbowl.simulate.simulator import ACT_COLUMNS
+
+from test_match import TARGETS
+
+#: the bowler before the match (commit "Built-in bowler before the re-match"): the first-guess
+#: stand-in lines of tools/standin_trunk_functions.py (a0, a, b), the release angle, the
+#: Appendix 11 initial state and passive values
+BEFORE_TRUNK = {
+    "pelvis_orientation": (-0.7549372283381922, [-1.6212483882769122, 0.3431515917427328, 1.0086376178719547e-13],
+        [0.9360281933933972, 0.19811866386615795, -0.048450735459117975]),
+    "shoulder_orientation": (0.7985704596382831, [1.731551552049068, -0.3664982340565249, -7.355227538141662e-14],
+        [-0.9997117546901299, -0.21159785409052512, 0.051747126960190126]),
+    "pelvis_length": (0.15773584905648333, [-0.09539480379002865, 0.02019115577932831, -1.4536982728685643e-14],
+        [0.05507621564767735, 0.0116573692243543, -0.002850857669952456]),
+    "shoulder_length": (0.33773584905638926, [-0.09539480378996434, 0.020191155779363992, -2.499736528882579e-14],
+        [0.055076215647805106, 0.011657369224306352, -0.002850857669954385]),
+    "trunk_head_length": (0.8778301886781497, [-0.07035366779444054, 0.014890977387633227, -1.2986833830552769e-13],
+        [0.040618709041529935, 0.008597309802429318, -0.002102507531607045]),
+}
+BEFORE_RELEASE = 2.6179938779914944
+BEFORE_INITIAL = {"com_velocity": (5.28, -1.41), "trunk_angle": 1.633628,
+                  "trunk_angular_velocity": -3.979351}
+BEFORE_JOINTS = {"front_ankle": (-0.584685, 1.832596), "front_knee": (0.165806, -3.368485),
+                 "front_hip": (0.890118, 2.443461)}
+BEFORE_PASSIVE = {"front_mtp_stiffness": 95868.0, "bowling_elbow_k_es": 193.0,
+                  "bowling_elbow_k_ed": 0.39, "bowling_elbow_p1": 20.0, "bowling_elbow_p2": 30.0,
+                  "bowling_elbow_p3": 0.24, "bowling_elbow_natural_angle": 0.03}
+#: the match's figures (fastbowl match --targets, docs/match.md)
+MATCHED = PLACEHOLDER_MATCHED
+
+
+@pytest.fixture(scope="module")
+def run():
+    sim = Simulator("felton2014", "torque", output_dt=1e-4)
+    t = matching_table(sim)
+    r, s = MatchObjective(sim, t, read_targets(TARGETS)).evaluate(t.base_values(sim))
+    return r, s
+
+
+def test_matched_figures(run):
+    """Regression: ball speed within 1 % of 35.3 m/s toward the 12.5 m good length, COM velocity
+    at release within 0.06 m/s of (2.99, 0.50) per component, no penalties; pinned to the
+    match's own figures."""
+    r, s = run
+    assert s["released"]
+    assert s["ball_release_speed_mps"] == pytest.approx(35.3, rel=0.01)
+    assert s["ball_release_speed_mps"] == pytest.approx(MATCHED["ball_speed"], abs=1e-3)
+    assert s["landing_distance_m"] == pytest.approx(MATCHED["landing"], abs=5e-3)
+    assert 12.0 <= s["landing_distance_m"] <= 13.0
+    vc = s["com_velocity_release_mps"]
+    assert abs(vc[0] - 2.99) <= 0.06 and abs(vc[1] - 0.50) <= 0.06
+    assert vc == pytest.approx(MATCHED["com_release"], abs=1e-4)
+    assert s["score_percent"] == pytest.approx(MATCHED["score"], abs=1e-3)
+    assert not s["penalties_incurred"], {k: v for k, v in s["penalties"].items() if v}
+    ffc = r.summary["com_velocity_ffc_mps"]
+    assert abs(ffc[0] - 5.28) <= 0.1 + 1e-9 and abs(ffc[1] + 1.41) <= 0.1 + 1e-9
+
+
+def test_mid_foot_lands_first(run):
+    """Regression: the front MTP carries force before the heel (10.1.1), under 25 N at t = 0."""
+    r, _ = run
+    t = r.time
+    first = {}
+    for pt in ("front_toe", "front_mtp", "front_heel"):
+        hit = np.nonzero(np.asarray(r.grf[pt])[:, 1] > 1.0)[0]
+        first[pt] = t[hit[0]] if hit.size else math.inf
+    assert first["front_mtp"] < first["front_heel"]
+    assert np.asarray(r.grf["front_total"])[0, 1] < 25.0
+    assert first["front_mtp"] == pytest.approx(MATCHED["mtp_first_s"], abs=2e-4)
+    assert first["front_heel"] == pytest.approx(MATCHED["heel_first_s"], abs=2e-4)
+
+
+def test_parameters_inside_the_thesis_bounds():
+    """Every matched value inside its section 8.2 bound, relative to the bowler before the
+    match: Table 8.1 activations, initial conditions within +-0.1 m/s, +-1 deg, +-1 rad/s, trunk
+    functions translations of the first-guess lines within 8.2.5, passive within the factor 2,
+    release within +-10 deg."""
+    b = load_bowler("felton2014")
+    acts = b["torque"]["activations"]
+    for action in ACTIONS:
+        for col in ACT_COLUMNS:
+            lo, hi, _ = activation_bounds(action, col)
+            assert lo - 1e-12 <= acts[action][col] <= hi + 1e-12, (action, col)
+    ini = b["initial"]
+    assert abs(ini["com_velocity"][0] - 5.28) <= 0.1 + 1e-12
+    assert abs(ini["com_velocity"][1] + 1.41) <= 0.1 + 1e-12
+    assert abs(ini["trunk_angle"] - BEFORE_INITIAL["trunk_angle"]) <= math.radians(1) + 1e-9
+    assert abs(ini["trunk_angular_velocity"] - BEFORE_INITIAL["trunk_angular_velocity"]) <= 1 + 1e-9
+    for j, (a, w) in BEFORE_JOINTS.items():
+        assert abs(ini["joints"][j]["angle"] - a) <= math.radians(1) + 1e-9, j
+        assert abs(ini["joints"][j]["velocity"] - w) <= 1 + 1e-9, j
+    for name, (a0, a, bb) in BEFORE_TRUNK.items():
+        tf = b["trunk_functions"][name]
+        h_max, v_max, _ = TRUNK_SHIFT_BOUNDS[name]
+        a, bb = np.array(a), np.array(bb)
+        a1, b1 = np.array(tf["a"]), np.array(tf["b"])
+        # F(q - h): the first harmonic turns by omega h
+        h = (math.atan2(b1[0], a1[0]) - math.atan2(bb[0], a[0])) / float(tf["omega"])
+        n = np.arange(1, a.size + 1) * float(tf["omega"]) * h
+        assert np.allclose(a1, a * np.cos(n) - bb * np.sin(n), atol=1e-9), name
+        assert np.allclose(b1, a * np.sin(n) + bb * np.cos(n), atol=1e-9), name
+        assert abs(h) <= h_max + 1e-9, name
+        assert abs(tf["a0"] - a0) <= v_max + 1e-9, name
+    pas = b["torque"]["passive"]
+    for k, v in BEFORE_PASSIVE.items():
+        assert v / 2 - 1e-12 <= pas[k] <= 2 * v + 1e-12, k
+    assert pas["front_mtp_stiffness"] == BEFORE_PASSIVE["front_mtp_stiffness"]  # inert, kept
+    assert abs(b["release"]["shoulder_angle"] - BEFORE_RELEASE) <= math.radians(10) + 1e-12
+    assert "fastbowl match" in b["torque"]["activations"][ACTIONS[0]]["source"]
