@@ -216,3 +216,24 @@ def test_dask_equals_local(tmp_path, scheduler):
     a = json.loads((local / "match.json").read_text())
     b = json.loads((out / "match.json").read_text())
     assert a["parameters"] == b["parameters"] and a["score_percent"] == b["score_percent"]
+
+
+def test_foot_penalties_keep_the_start_a_front_foot_contact(sim):
+    """A 1 deg ankle offset (8.2.1) turns the foot about the toe into the ground: the run then
+    starts with the heel loaded and over 25 N, and the match's FFC rows penalise it; the opposite
+    offset starts clear (measured: 31 N over, heel 28 N)."""
+    from fastbowl.scoring import read_targets
+
+    t = matching_table(sim)
+    f = MatchObjective(sim, t, read_targets(TARGETS))
+    i = t.names.index("initial.front_ankle_angle")
+    x = t.base_values(sim)
+    x[i] = t.bounds[i][0]
+    _, s = f.evaluate(x)
+    assert s["penalties"]["ffc_vertical_force_excess_N"] > 10.0
+    assert s["penalties"]["ffc_heel_force_N"] > 10.0 and s["penalties_incurred"]
+    assert s["score_percent"] >= s["fit_percent"] + s["penalties"]["ffc_heel_force_N"]
+    x[i] = t.bounds[i][1]
+    _, s = f.evaluate(x)
+    assert s["penalties"]["ffc_vertical_force_excess_N"] == 0.0
+    assert s["penalties"]["ffc_heel_force_N"] == 0.0
