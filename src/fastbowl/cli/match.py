@@ -150,8 +150,10 @@ def run(args: argparse.Namespace) -> int:
     # the contact order and the force trace at a 0.1 ms output step
     fine_sim = Simulator(bowler, "torque", output_dt=FINE_DT)
     fine = fine_sim.run(**table.kwargs(x, fine_sim), observe="summary")
-    how = (f"matched by `fastbowl match` ({args.method}, seed {args.seed}, {res.nfev} evaluations, "
-           f"score {s['score_percent']:.3f} % against {'performance ' + args.performance if args.performance else 'targets ' + args.targets})")
+    against_opt = f"--performance {args.performance}" if args.performance else f"--targets {args.targets}"
+    how = (f"matched by `fastbowl match --bowler {args.bowler} {against_opt} --method {args.method} "
+           f"--evaluations {args.evaluations} --seed {args.seed}` ({res.nfev} evaluations, score "
+           f"{s['score_percent']:.3f} %)")
     reproduce = "fastbowl simulate --bowler OUT/bowler.toml --mode torque"
     summary = result.summary
     out = {
