@@ -6,7 +6,7 @@ to 1.8 deg RMS (Table 8.4), so its kinematics are the closest available stand-in
 this tool runs the built-in bowler torque-driven (its Appendix 11 activations and initial
 conditions, and its calibrated stand-ins) and prints, as bowler-file [drivers.*] tables, each
 torque-driven joint's anatomical angle sampled every 0.5 ms over the impact (0-15 ms) and every
-5 ms from there to ball release, then held. The four joints that are angle-driven in both modes are left as they are.
+2.5 ms from there to ball release, then held. The four joints that are angle-driven in both modes are left as they are.
 
     python tools/standin_angle_histories.py > /tmp/drivers.toml
     python tools/standin_angle_histories.py --write src/fastbowl/bowlers/felton2014.toml
@@ -23,7 +23,7 @@ import numpy as np
 
 TORQUE_DRIVEN = ("front_mtp", "front_ankle", "front_knee", "front_hip", "back_hip",
                  "front_shoulder", "bowling_wrist", "bowling_elbow", "bowling_shoulder")
-DT = 0.005  # s: 5 ms knots (quintic splines; the fastest joint, the wrist, changes ~1 deg/ms)
+DT = 0.0025  # s: 2.5 ms knots (quintic splines; at 5 ms the re-matched run's front hip torque near 59 ms was missed by 12 % of its peak in inverse dynamics, 2.2 % at 2.5 ms)
 DT_IMPACT, T_IMPACT = 0.0005, 0.015  # 0.5 ms knots over the impact: the ankle and knee change fastest
 # there, and the splines' derivatives at t = 0 are the angle-driven model's initial joint velocities
 
@@ -70,7 +70,7 @@ def tables(h: dict, t_rel: float) -> dict[str, str]:
             lines.append('used_in = "angle"')
         lines += [
             'source = "stand-in: tools/standin_angle_histories.py (the torque-driven matched run of this '
-            'bowler, sampled every 0.5 ms over the impact (0-15 ms) and every 5 ms to its release, then '
+            'bowler, sampled every 0.5 ms over the impact (0-15 ms) and every 2.5 ms to its release, then '
             'held)"',
             "stand_in = true",
             ('reasoning = "the trunk angle of the same run: the hip and shoulder drivers act on their '

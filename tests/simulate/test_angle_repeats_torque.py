@@ -17,9 +17,9 @@ def runs():
 
 
 def test_angle_mode_repeats_the_torque_driven_delivery(runs):
-    """Tolerances ~10x the measured differences, which come from the 5 ms spline knots (0.5 ms over
-    the first 15 ms): ball 5.7e-3 m/s, COM velocity 2.5e-4 m/s, net impulse 0.02 N s, release
-    1.3e-6 s. All far below the matching tolerances (+-3 %, +-0.3 m/s, +-15 %)."""
+    """Tolerances ~10x the measured differences, which come from the 2.5 ms spline knots (0.5 ms
+    over the first 15 ms): on the re-matched bowler ball 5.6e-3 m/s, COM velocity 1e-5 m/s, net
+    impulse 1e-3 N s, release 5e-8 s. All far below the matching tolerances (+-3 %, +-0.3 m/s, +-15 %)."""
     t, a = (r.summary for r in runs)
     assert t["released"] and a["released"]
     assert a["ball_release_speed_mps"] == pytest.approx(t["ball_release_speed_mps"], abs=0.05)
@@ -36,10 +36,10 @@ def test_angle_mode_repeats_the_torque_driven_delivery(runs):
 def test_angle_mode_joint_torques_are_the_generator_torques(runs):
     """Inverse dynamics: the torques the angle-driven model needs are the net torques (generators
     + passive) that moved the torque-driven joints. Over the first 60 ms, where the knots resolve
-    the accelerations, within 7.5 % of each joint's peak torque (measured <= 4.9 %, knee and hip
-    at 28 ms, after the switch from 0.5 to 5 ms knots at 15 ms); later the 5 ms knots miss the
-    fastest torque changes (knee and hip ~100 Nm within 5 ms near release), which only finer
-    histories resolve."""
+    the accelerations, within 7.5 % of each joint's peak torque (measured on the re-matched
+    bowler <= 2.2 %, front hip at 19 ms, after the switch from 0.5 to 2.5 ms knots at 15 ms; with
+    5 ms knots the front hip missed by 12 % at 59 ms); later the knots miss the fastest torque
+    changes near release, which only finer histories resolve."""
     t, a = runs
     m = t.time <= 0.06 + 1e-12
     for j in ("front_ankle", "front_knee", "front_hip", "back_hip", "front_shoulder",

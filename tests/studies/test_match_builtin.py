@@ -47,7 +47,8 @@ BEFORE_PASSIVE = {"front_mtp_stiffness": 95868.0, "bowling_elbow_k_es": 193.0,
                   "bowling_elbow_k_ed": 0.39, "bowling_elbow_p1": 20.0, "bowling_elbow_p2": 30.0,
                   "bowling_elbow_p3": 0.24, "bowling_elbow_natural_angle": 0.03}
 #: the match's figures (fastbowl match --targets, docs/match.md)
-MATCHED = PLACEHOLDER_MATCHED
+MATCHED = {"ball_speed": 35.36451, "landing": 12.43473, "com_release": (2.987882, 0.500807),
+           "score": 0.23682, "mtp_first_s": 0.0003, "heel_first_s": 0.0023}
 
 
 @pytest.fixture(scope="module")
