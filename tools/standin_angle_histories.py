@@ -4,7 +4,7 @@ The thesis drives its angle-driven model with the recorded joint angles of each 
 none is printed. The torque-driven matched trial (chapter 8) reproduced the recorded joint angles
 to 1.8 deg RMS (Table 8.4), so its kinematics are the closest available stand-in for the record:
 this tool runs the built-in bowler torque-driven (its Appendix 11 activations and initial
-conditions, and its calibrated stand-ins) and prints, as bowler-file [drivers.*] tables, each
+conditions, and its matched values, docs/match.md) and prints, as bowler-file [drivers.*] tables, each
 torque-driven joint's anatomical angle sampled every 0.5 ms over the impact (0-15 ms) and every
 2.5 ms from there to ball release, then held. The four joints that are angle-driven in both modes are left as they are.
 
