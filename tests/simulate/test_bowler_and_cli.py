@@ -24,9 +24,13 @@ def test_initial_state_reproduces_table_9_1_matched(felton):
     The stand-in pelvis/shoulder functions were anchored on the FRONT hip and FRONT shoulder
     (conventions.md worked check), so those two are consistency checks; the back hip and the
     bowling shoulder are then independent predictions. The back hip differs by 0.2 deg in the
-    thesis itself (205.5 computed vs 205.7 printed), hence its 0.25 deg tolerance.
+    thesis itself (205.5 computed vs 205.7 printed), hence its 0.25 deg tolerance. The built-in
+    bowler's own initial state and functions were then moved inside section 8.2 by the match
+    (docs/match.md), so this runs on its values before the match (sim_variants.pre_match).
     """
-    r = simulate(felton, "torque", muscles=False, t_max=0.002, release=False)
+    from sim_variants import pre_match, variant
+
+    r = simulate(variant(felton, pre_match), "torque", muscles=False, t_max=0.002, release=False)
     a = {k: math.degrees(v[0]) for k, v in r.joint_angles.items()}
     assert a["trunk"] == pytest.approx(93.6, abs=0.05)
     assert a["front_ankle"] == pytest.approx(146.5, abs=0.05)
