@@ -25,8 +25,20 @@ def _touchdown(t, h, level):
 
 
 @pytest.fixture(scope="module")
-def landing(felton):
+def printed(felton):
+    """The built-in bowler with the printed initial state and the first-guess trunk functions
+    (its values before `fastbowl match` moved them inside section 8.2; docs/match.md): the state
+    the foot reading was chosen on. The matched bowler's own landing is pinned in
+    tests/studies/test_match_builtin.py (MTP 0.3 ms, heel 2.3 ms)."""
+    from sim_variants import pre_match, variant
+
+    return variant(felton, pre_match)
+
+
+@pytest.fixture(scope="module")
+def landing(printed):
     """The first 10 ms of the torque-driven run, sampled every 0.01 ms."""
+    felton = printed
     r = simulate(felton, "torque", t_max=0.01, output_dt=1e-5)
     nat = {p: felton["contact"]["front"][p]["natural_length"] for p in POINTS}
     td = {p: _touchdown(r.time, r.points[f"front_{p}"][:, 1], nat[p]) for p in POINTS}
@@ -78,18 +90,23 @@ def test_front_foot_contact_force_below_25N(landing):
 
 
 def test_touchdown_times(landing):
-    """Regression: the touchdown times of the chosen reading, stored from this run (0.01 ms
-    samples; docs/front-foot.md gives them at 0.1 ms: MTP 0.27, heel 2.25, toe 4.15 ms)."""
+    """Regression: the touchdown times of the chosen reading from the printed initial state and
+    the first-guess trunk functions, stored from this run (0.01 ms samples): MTP 0.36, heel 2.95,
+    toe 4.65 ms. (docs/front-foot.md's 0.27, 2.25, 4.15 ms were with the earlier calibrated
+    functions, whose slopes at FFC differ; the re-matched bowler lands MTP 0.19, heel 2.21, toe
+    4.35 ms by the same measure.)"""
     _, _, td = landing
-    assert td["mtp"] == pytest.approx(0.2747e-3, abs=1e-6)
-    assert td["heel"] == pytest.approx(2.2517e-3, abs=1e-6)
-    assert td["toe"] == pytest.approx(4.1474e-3, abs=1e-6)
+    assert td["mtp"] == pytest.approx(0.3614e-3, abs=1e-6)
+    assert td["heel"] == pytest.approx(2.9501e-3, abs=1e-6)
+    assert td["toe"] == pytest.approx(4.6480e-3, abs=1e-6)
 
 
-def test_heel_clear_for_every_foot_orientation_under_25N(felton):
+def test_heel_clear_for_every_foot_orientation_under_25N(printed):
     """Why 0.344 rad: turning the foot about the toe (here through the initial ankle angle) until
     the front force at t = 0 just reaches the 25 N FFC threshold leaves the heel at or above its
     natural length, so a re-matched initial state that keeps FFC under 25 N lands the MTP first."""
+    felton = printed
+
     def state(dq):
         d = copy.deepcopy(felton.data)
         d["initial"]["joints"]["front_ankle"]["angle"] -= dq      # foot turns heel-down

@@ -180,8 +180,9 @@ def test_landing_distance_rule_releases_at_the_target(felton):
     assert r.summary["release_time_s"] == pytest.approx(s["release_time_s"], abs=1e-6)
     assert r.summary["landing_distance_m"] == pytest.approx(target, abs=1e-5)
     # a longer target releases earlier (the ball is still flying higher), past the vertical
-    r12 = sim.run(release=12.0, observe="full")
-    assert r12.summary["landing_distance_m"] == pytest.approx(12.0, abs=1e-5)
+    longer = target + 1.0
+    r12 = sim.run(release=longer, observe="full")
+    assert r12.summary["landing_distance_m"] == pytest.approx(longer, abs=1e-5)
     assert r12.summary["release_time_s"] < s["release_time_s"]
     i = np.searchsorted(r12.time, r12.summary["release_time_s"]) - 1
     sh, el = r12.points["bowling_shoulder"][i], r12.points["bowling_elbow"][i]

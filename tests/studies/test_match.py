@@ -64,9 +64,19 @@ def test_objective_scores_targets_only(sim):
     assert score == pytest.approx(math.sqrt((s2 ** 2 + s4 ** 2) / 2) + comps["penalty_percent"])
 
 
+#: targets the built-in bowler (matched to TARGETS) does not meet, so a short search has
+#: something to improve
+OTHER_TARGETS = """ball_release_speed_mps = 36.5
+landing_distance_m = 12.0
+com_velocity_release_mps = [3.10, 0.40]
+"""
+
+
 def _match(tmp_path, name, *extra):
     out = tmp_path / name
-    rc = main(["match", "--bowler", "felton2014", "--targets", str(TARGETS), "--out", str(out),
+    targets = tmp_path / "other_targets.toml"
+    targets.write_text(OTHER_TARGETS)
+    rc = main(["match", "--bowler", "felton2014", "--targets", str(targets), "--out", str(out),
                "--evaluations", "24", "--workers", "1", *extra])
     return rc, out
 

@@ -41,7 +41,9 @@ def test_written_bowler_runs_as_its_values(tmp_path):
     written = Simulator(load_bowler(out), "torque").run()
     for k in ("ball_release_speed_mps", "release_time_s", "com_velocity_release_mps",
               "impulse_Ns"):
-        np.testing.assert_allclose(written.summary[k], r.summary[k], rtol=1e-9, atol=1e-9)
+        # the written coefficients round differently from the in-memory rotation (1e-16), which
+        # moves the adaptive steps: measured 6e-8 relative on the re-matched built-in bowler
+        np.testing.assert_allclose(written.summary[k], r.summary[k], rtol=1e-6, atol=1e-6)
     # comments and the untouched keys stay; the changed tables say how they were found
     text = out.read_text()
     src = bowler_file("felton2014").read_text()
