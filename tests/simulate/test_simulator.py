@@ -180,7 +180,8 @@ def test_landing_distance_rule_releases_at_the_target(felton):
     assert r.summary["release_time_s"] == pytest.approx(s["release_time_s"], abs=1e-6)
     assert r.summary["landing_distance_m"] == pytest.approx(target, abs=1e-5)
     # a longer target releases earlier (the ball is still flying higher), past the vertical
-    longer = target + 1.0
+    longer = 12.6    # m: beyond the re-matched bowler's own 12.43 m
+    assert longer > target
     r12 = sim.run(release=longer, observe="full")
     assert r12.summary["landing_distance_m"] == pytest.approx(longer, abs=1e-5)
     assert r12.summary["release_time_s"] < s["release_time_s"]
