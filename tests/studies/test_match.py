@@ -220,7 +220,7 @@ def test_dask_equals_local(tmp_path, scheduler):
     rc, local = _match(tmp_path, "local", "--seed", "5")
     assert rc == 0
     out = tmp_path / "dask"
-    rc = main(["match", "--bowler", "felton2014", "--targets", str(TARGETS), "--out", str(out),
+    rc = main(["match", "--bowler", "felton2014", "--targets", str(tmp_path / "other_targets.toml"), "--out", str(out),
                "--evaluations", "24", "--seed", "5", "--scheduler", scheduler])
     assert rc == 0
     a = json.loads((local / "match.json").read_text())

@@ -167,7 +167,8 @@ def run(args: argparse.Namespace) -> int:
         "penalties_incurred": s["penalties_incurred"],
         "ball_release_speed_mps": s["ball_release_speed_mps"],
         "ball_release_velocity_mps": s["ball_release_velocity_mps"],
-        "landing_distance_m": s["landing_distance_m"],
+        # the simulation's own (exact release point); the score's S4 uses the output samples
+        "landing_distance_m": summary.get("landing_distance_m"),
         "target_ball_velocity_mps": s.get("target_ball_velocity_mps"),
         "com_velocity_release_mps": s["com_velocity_release_mps"],
         "com_velocity_ffc_mps": summary.get("com_velocity_ffc_mps"),
