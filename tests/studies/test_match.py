@@ -141,6 +141,9 @@ def twin_folder(tmp_path_factory):
 
 
 def test_match_performance_all_six(tmp_path, twin_folder):
+    """The twin experiment's suite version: all six components against the processed twin, the
+    Table 8.4 joints, and a short search that improves on the bowler's own values (the full run
+    is tools/twin_match.py: 3.56 % at the default budget, docs/match.md)."""
     out = tmp_path / "mp"
     rc = main(["match", "--bowler", "felton2014", "--performance", str(twin_folder), "--out",
                str(out), "--evaluations", "24", "--workers", "1"])
@@ -151,7 +154,8 @@ def test_match_performance_all_six(tmp_path, twin_folder):
     assert set(m["joint_rms_deg"]) == {"front_mtp", "front_ankle", "front_knee", "front_hip",
                                        "back_hip", "front_shoulder", "bowling_shoulder",
                                        "bowling_elbow", "bowling_wrist"}
-    assert m["score_percent"] <= m["start_score_percent"]
+    # 24 evaluations (about one CMA-ES generation of 18 and a bit): measured 7.50 -> 6.98 %
+    assert m["score_percent"] < 0.95 * m["start_score_percent"]
 
 
 def test_performance_of_another_bowler(tmp_path, twin_folder):
