@@ -251,3 +251,20 @@ def test_foot_penalties_keep_the_start_a_front_foot_contact(sim):
     _, s = f.evaluate(x)
     assert s["penalties"]["ffc_vertical_force_excess_N"] == 0.0
     assert s["penalties"]["ffc_heel_force_N"] == 0.0
+
+
+def test_checkpoint_resume_equals_one_run(tmp_path):
+    """A match stopped at 24 evaluations (inside its second CMA-ES generation) and resumed to 36 gives the
+    result of one 36-evaluation run."""
+    ck = tmp_path / "run.sqlite"
+    rc, _ = _match(tmp_path, "a", "--checkpoint", str(ck))  # 24 evaluations
+    assert rc == 0
+    targets = tmp_path / "other_targets.toml"
+    common = ["match", "--bowler", "felton2014", "--targets", str(targets), "--workers", "1"]
+    assert main(common + ["--out", str(tmp_path / "b"), "--evaluations", "36", "--checkpoint",
+                          str(ck), "--resume"]) == 0
+    assert main(common + ["--out", str(tmp_path / "c"), "--evaluations", "36"]) == 0
+    b = json.loads((tmp_path / "b" / "match.json").read_text())
+    c = json.loads((tmp_path / "c" / "match.json").read_text())
+    assert b["evaluations"] == c["evaluations"] == 36
+    assert b["parameters"] == c["parameters"] and b["score_percent"] == c["score_percent"]
