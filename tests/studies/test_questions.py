@@ -83,7 +83,10 @@ def test_segments_and_com_direction_keys(tmp_path):
     c = _study(tmp_path, "com-direction", "--directions-deg=-20,-15,-10")
     assert [r["direction_deg"] for r in c["results"]["rows"]] == [-20.0, -15.0, -10.0]
     # constant speed: only the direction changes
-    assert c["inputs"][0]["speed_mps"] == pytest.approx(math.hypot(5.28, -1.41))
+    from fastbowl.bowler import load_bowler
+
+    v0 = load_bowler("felton2014")["initial"]["com_velocity"]
+    assert c["inputs"][0]["speed_mps"] == pytest.approx(math.hypot(*v0))
 
 
 def test_scaled_bowler_keeps_the_model_consistent():
