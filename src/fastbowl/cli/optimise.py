@@ -1,0 +1,55 @@
+"""``fastbowl optimise STUDY``: the chapter-9 optimisations of the matched bowler for ball release
+speed (technique, configuration, strength, runup); reference docs/optimise-studies.md."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(sub) -> None:
+    from fastbowl.cli._search import add_search_arguments
+
+    # (fastbowl.studies.optimisation imports the simulator: its defaults are repeated here as
+    # numbers checked by tests/studies/test_optimise_cli.py, so `fastbowl --help` stays fast)
+    p = sub.add_parser(
+        "optimise", help="optimise the matched bowler for ball release speed (thesis chapter 9)",
+        description="Maximise ball release speed under the 9.2.1 constraints and the 9.1 release "
+                    "rule. STUDY: technique (91 activation parameters), configuration (115: "
+                    "activations, FFC configuration, trunk-function translations), strength "
+                    "(x1.05 maximal torques, from a configuration optimum), runup (activations "
+                    "per COM speed at FFC, from a configuration optimum). Writes OUT/study.json "
+                    "and OUT/bowler.toml.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("study", metavar="STUDY", choices=("technique", "configuration", "strength", "runup"),
+                   help="technique | configuration | strength | runup")
+    p.add_argument("--bowler", default="felton2014", help="the matched bowler (name or TOML)")
+    p.add_argument("--out", required=True, help="output folder (replaced only when the study succeeds)")
+    p.add_argument("--from", dest="from_dir", default=None, metavar="OUT_OF_ANOTHER_STUDY",
+                   help="the configuration study's output folder (strength, runup)")
+    p.add_argument("--speeds", default="4.5,5.0,5.5,6.0,6.5,7.0",
+                   help="runup: horizontal COM velocities at FFC (m/s)")
+    add_search_arguments(p, default_method="cmaes", default_evaluations=None)
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import json
+
+    from fastbowl.cli._search import search_kwargs
+    from fastbowl.errors import InputError
+    from fastbowl.studies import optimisation as O
+
+    speeds = O.parse_speeds(args.speeds)
+    if args.evaluations is None:
+        args.evaluations = O.DEFAULT_EVALUATIONS[args.study]
+    if args.evaluations < 1:
+        raise InputError(None, "--evaluations", f"must be >= 1, got {args.evaluations}")
+    if args.seed < 0:
+        raise InputError(None, "--seed", f"must be >= 0, got {args.seed}")
+    data = O.run_study(args.study, args.out, bowler=args.bowler, search=search_kwargs(args),
+                       from_dir=args.from_dir, speeds=speeds, plot=args.plot)
+    keys = ("study", "baseline_ball_speed_mps", "optimised_ball_speed_mps", "improvement_percent",
+            "penalties_incurred", "evaluations", "method", "seed", "wall_time_s")
+    print(json.dumps({k: data[k] for k in keys}, indent=2))
+    print(f"wrote {args.out}/study.json and {args.out}/bowler.toml")
+    return 0

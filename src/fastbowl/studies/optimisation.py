@@ -1,0 +1,528 @@
+"""The optimisation studies of chapter 9: how fast could the matched bowler bowl.
+
+Each study is data -- a parameter table (``fastbowl.studies.parameters``) plus the chapter-9
+score (ball release speed with the 9.2.1 penalties) on a prepared ``Simulator`` -- and one
+driver, :func:`run_study`, runs any of them:
+
+=================  =========================================================================
+study              what varies (thesis section)
+=================  =========================================================================
+technique          the 91 activation parameters, configuration at FFC as matched (9.2.1)
+configuration      the 91 activations, the initial angle and angular velocity of the front
+                   ankle, knee, hip, front shoulder, back hip and bowling shoulder (12) and
+                   the horizontal and vertical translations of the six trunk functions (12):
+                   115 parameters (9.2.2)
+strength           the 91 activations, from the configuration optimum with the maximal torques
+                   of the front ankle, knee, hip and front shoulder x1.05 (9.3)
+runup              per horizontal COM velocity at FFC, the 91 activations from the
+                   configuration optimum (9.4)
+=================  =========================================================================
+
+The release rule of 9.1 (upper arm past the vertical and the ball's predicted landing distance
+equal to the matched delivery's; ``[release] rule = "landing_distance"``) is set on the study's
+bowler; the landing distance is the matched bowler's own run's (``landing_distance_m``), flight
+drag-free to ground level 0 (the pitch surface). The constraints of 9.2.1 are
+``fastbowl.scoring.optimisation_table`` (-1 m/s per degree beyond Table 8.2, -1 m/s per deg/s
+of bowling-shoulder and bowling-wrist angular velocity beyond the matched run's peaks), plus a
+run that ends without releasing (diverged, or ``max_time``) scored -100 m/s (fastbowl's; the
+thesis's runs all released); the wrist activation levels are capped at the matched run's
+maximum (6.2.2). Reference: docs/optimise-studies.md.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import tomlkit
+
+from fastbowl.bowler import load_bowler
+from fastbowl.errors import InputError
+from fastbowl.model import layout as L
+from fastbowl.muscles.activation import activation_bounds
+from fastbowl.muscles.layout import ACTIONS
+from fastbowl.scoring import PenaltyRule, apply_penalties, optimisation_table, penalty_quantities
+from fastbowl.simulate.simulator import ACT_COLUMNS, IC_NAMES, Simulator
+from fastbowl.studies.parameters import Parameter, ParameterTable
+
+STUDIES = ("technique", "configuration", "strength", "runup")
+
+#: the thesis's results (section 9.2-9.4; felton2014.toml [section_9_*]); m/s as printed (the
+#: printed percentages follow the mph values)
+THESIS = {
+    "technique": dict(section="9.2.1", baseline_ball_speed_mps=35.3, optimised_ball_speed_mps=38.8,
+                      improvement_percent=9.8, baseline="matched simulation",
+                      changes="front ankle more extended; front knee straighter; more trunk "
+                              "flexion (front hip flexors ramp up); bowling arm delayed; "
+                              "slightly higher peak horizontal GRF"),
+    "configuration": dict(section="9.2.2, Table 9.1", baseline_ball_speed_mps=35.3,
+                          optimised_ball_speed_mps=42.9, improvement_percent=21.5,
+                          baseline="matched simulation",
+                          changes="bowling shoulder delayed at FFC (71.8 -> 53.9 deg), front "
+                                  "shoulder more flexed (322.7 -> 271.9 deg); front knee and "
+                                  "hip slightly more extended; lower peak horizontal and "
+                                  "vertical GRF"),
+    "strength": dict(section="9.3", baseline_ball_speed_mps=42.9, optimised_ball_speed_mps=43.5,
+                     improvement_percent=1.3, baseline="the configuration optimum",
+                     changes="kinematics similar; front knee slightly straighter"),
+    "runup": dict(section="9.4", baseline_ball_speed_mps=42.9, optimised_ball_speed_mps=43.07,
+                  improvement_percent=0.4, optimum_com_vx_mps=6.0,
+                  baseline="the configuration optimum at 5.28 m/s",
+                  changes="optimum near 6 m/s, plateau beyond (about -1 mph per +1 m/s); the "
+                          "front knee bends above the optimum; less trunk flexion at 4.5 m/s",
+                  note="optimised speed derived: +0.4 % of 42.9 m/s (Figure 9.14 is not "
+                       "tabulated)"),
+}
+
+#: default speeds of the runup study (9.4)
+RUNUP_SPEEDS = (4.5, 5.0, 5.5, 6.0, 6.5, 7.0)
+#: strength study: the generators scaled and by how much (9.3: the maximal isometric torques of
+#: the ankle, knee, hip and front shoulder +5 %; the bowling shoulder, with no angle or velocity
+#: relationships, and the wrist, not subject-specific and sub-maximal, unchanged)
+STRENGTH_SCALE = 1.05
+STRENGTH_ACTIONS = ("front_ankle_dorsiflexion", "front_ankle_plantarflexion",
+                    "front_knee_flexion", "front_knee_extension", "front_hip_flexion",
+                    "front_hip_extension", "front_shoulder_flexion", "front_shoulder_extension")
+#: a run that ends without releasing (fastbowl's; the thesis's optimisation runs all released)
+NOT_RELEASED_MPS = -100.0
+#: the wrist generators whose activation levels are capped at the matched run's maximum (6.2.2)
+WRIST_ACTIONS = ("bowling_wrist_flexion", "bowling_wrist_extension")
+LEVEL_COLUMNS = ("a0", "a1", "a2")
+
+#: configuration study (9.2.2): the joints whose initial angle and angular velocity vary, and
+#: the bounds of the offsets from the matched values (the thesis prints none). Lower body: +-10
+#: deg (Table 9.1's largest change there is 3.1 deg), +-2 rad/s (twice the +-1 rad/s the matching
+#: allowed for measurement error, 8.2.1); shoulders: +-60 deg (Table 9.1: the front shoulder
+#: moved 50.8 deg, the bowling shoulder 17.9 deg), +-5 rad/s.
+CONFIGURATION_JOINTS = {
+    "front_ankle": (10.0, 2.0), "front_knee": (10.0, 2.0), "front_hip": (10.0, 2.0),
+    "back_hip": (10.0, 2.0), "front_shoulder": (60.0, 5.0), "bowling_shoulder": (60.0, 5.0),
+}
+#: trunk-function translations (8.2.5: the ranges the matching allowed, used about the matched
+#: functions): horizontal +-2 deg of trunk angle for all; vertical +-7.5 deg (pelvis
+#: orientation), +-5 deg (shoulder orientation), +-2 cm (the four lengths)
+TRUNK_SHIFT_BOUNDS = {"ARE": (2.0, math.radians(7.5)), "ASE": (2.0, math.radians(5.0)),
+                      "lr": (2.0, 0.02), "ls": (2.0, 0.02), "le": (2.0, 0.02), "lsr": (2.0, 0.02)}
+
+#: defaults chosen by bench/studies.py (docs/optimise-studies.md 'Speed')
+DEFAULT_METHOD = "cmaes"
+DEFAULT_EVALUATIONS = {"technique": 6000, "configuration": 6000, "strength": 3000, "runup": 1500}
+
+
+# ---- constraints (9.1, 9.2.1, 6.2.2) ---------------------------------------------------------
+
+@dataclass
+class Constraints:
+    """What the matched run fixes for every study: the landing distance of the release rule, the
+    angular-velocity caps of 9.2.1 and the wrist activation caps of 6.2.2."""
+
+    landing_distance_m: float
+    shoulder_peak_deg_s: float
+    wrist_peak_deg_s: float
+    wrist_activation_caps: dict = field(default_factory=dict)
+    ground_height_m: float = 0.0
+
+    def table(self) -> tuple[PenaltyRule, ...]:
+        return optimisation_table(self.shoulder_peak_deg_s, self.wrist_peak_deg_s) + (
+            PenaltyRule("not_released", "0/1", 0.0, NOT_RELEASED_MPS, "none (fastbowl)", False,
+                        "the run ended (diverged or max_time) without releasing the ball"),)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def matched_constraints(sim: Simulator, result=None) -> Constraints:
+    """The constraints from the matched bowler's own run (its own release rule)."""
+    r = sim.run() if result is None else result
+    if not r.summary["released"]:
+        raise InputError(str(sim.bowler.path), "release",
+                         "the matched bowler's run does not release: no landing distance")
+    q = penalty_quantities(r)
+    act = sim._base["act"]
+    caps = {a: float(max(act[ACTIONS.index(a), ACT_COLUMNS.index(c)] for c in LEVEL_COLUMNS))
+            for a in WRIST_ACTIONS}
+    return Constraints(float(r.summary["landing_distance_m"]),
+                       float(q["bowling_shoulder_peak_angular_velocity_deg_s"]),
+                       float(q["bowling_wrist_peak_angular_velocity_deg_s"]), caps,
+                       float(sim.bowler["release"].get("ground_height", 0.0)))
+
+
+# ---- parameter tables --------------------------------------------------------------------------
+
+def activation_parameters(caps: dict) -> list[Parameter]:
+    """The 91 activation parameters, Table 8.1 bounds, wrist levels capped (6.2.2)."""
+    out = []
+    for r, action in enumerate(ACTIONS):
+        b = activation_bounds(action)
+        for c, col in enumerate(ACT_COLUMNS):
+            lo, hi = b[col]
+            src = "Table 8.1"
+            if action in caps and col in LEVEL_COLUMNS:
+                hi = min(hi, caps[action])
+                src = "Table 8.1; 6.2.2 cap (matched run's maximum)"
+            out.append(Parameter(f"{action}.{col}", "s" if col.startswith("t") else "-",
+                                 lo, hi, "activations", (r, c), source=src))
+    return out
+
+
+def configuration_parameters() -> list[Parameter]:
+    """The 24 initial-configuration parameters of 9.2.2 (offsets from the matched values)."""
+    out = []
+    for joint, (ddeg, drate) in CONFIGURATION_JOINTS.items():
+        for kind, d, unit in (("angle", math.radians(ddeg), "rad"), ("velocity", drate, "rad/s")):
+            out.append(Parameter(f"initial.{joint}_{kind}", unit, -d, d, "initial",
+                                 (IC_NAMES.index(f"{joint}_{kind}"),),
+                                 source="fastbowl (9.2.2 prints no bounds; "
+                                        "docs/optimise-studies.md)"))
+    for f, name in enumerate(L.FUNCS):
+        dh, dv = TRUNK_SHIFT_BOUNDS[name]
+        out.append(Parameter(f"trunk_shift.{L.FUNC_SOURCES[f]}.horizontal", "rad",
+                             -math.radians(dh), math.radians(dh), "trunk_shift", (f, 0),
+                             source="8.2.5"))
+        out.append(Parameter(f"trunk_shift.{L.FUNC_SOURCES[f]}.vertical",
+                             "m" if name.startswith("l") else "rad", -dv, dv, "trunk_shift",
+                             (f, 1), source="8.2.5"))
+    return out
+
+
+def study_table(study: str, constraints: Constraints) -> ParameterTable:
+    params = activation_parameters(constraints.wrist_activation_caps)
+    if study == "configuration":
+        params += configuration_parameters()
+    return ParameterTable(params)
+
+
+# ---- the score ---------------------------------------------------------------------------------
+
+class BallSpeedScore:
+    """The chapter-9 objective on a prepared simulator, as ``minimize`` takes it: minus (ball
+    release speed + the 9.2.1 penalties), components ball speed, penalty and each penalty
+    incurred. Pickles (the Simulator rebuilds itself on a worker)."""
+
+    def __init__(self, sim: Simulator, table: ParameterTable, constraints: Constraints):
+        self.sim = sim
+        self.table = table
+        self.constraints = constraints
+        self.rules = constraints.table()
+
+    def evaluate(self, x, observe="summary"):
+        """(objective m/s, {penalty quantity: penalty}, result) of the values x."""
+        r = self.sim.run(**self.table.kwargs(x, self.sim), observe=observe)
+        total, per = apply_penalties(penalty_quantities(r), self.rules)
+        speed = float(r.summary["ball_release_speed_mps"]) if r.summary["released"] else 0.0
+        if not math.isfinite(speed):
+            speed = 0.0
+        return speed + total, per, r
+
+    def __call__(self, x):
+        obj, per, r = self.evaluate(x)
+        comp = {"ball_speed_mps": float(r.summary["ball_release_speed_mps"] or 0.0),
+                "penalty_mps": float(sum(per.values()))}
+        comp.update({k: v for k, v in per.items() if v})
+        return -obj, comp
+
+
+# ---- measured features ------------------------------------------------------------------------
+
+def technique_features(result) -> dict:
+    """The measured features the thesis discusses (anatomical angles, deg; forces N)."""
+    ja = result.joint_angles
+    t = np.asarray(result.time)
+    t_end = result.release_time if result.release_time is not None else t[-1]
+    upto = t <= t_end + 1e-12
+    knee = np.degrees(np.asarray(ja["front_knee"])[upto])
+    trunk = np.degrees(np.asarray(ja["trunk"])[upto])
+    grf = np.asarray(result.grf["front_total"])[upto]
+    s = result.summary
+    return {
+        "front_knee_ffc_deg": float(knee[0]),
+        "front_knee_min_deg": float(knee.min()),
+        "front_knee_release_deg": float(knee[-1]),
+        "trunk_ffc_deg": float(trunk[0]),
+        "trunk_release_deg": float(trunk[-1]),
+        "trunk_flexion_ffc_to_release_deg": float(trunk[0] - trunk[-1]),
+        "bowling_shoulder_ffc_deg": float(np.degrees(ja["bowling_shoulder"][0])),
+        "front_shoulder_ffc_deg": float(np.degrees(ja["front_shoulder"][0])),
+        "peak_grf_horizontal_N": float(np.abs(grf[:, 0]).max()),
+        "peak_grf_vertical_N": float(grf[:, 1].max()),
+        "landing_distance_m": float(s["landing_distance_m"]) if s["released"] else None,
+        "release_time_s": s["release_time_s"],
+        "ball_release_speed_mps": s["ball_release_speed_mps"],
+    }
+
+
+def initial_configuration(result) -> dict:
+    """Table 9.1's angles at FFC (anatomical, deg)."""
+    names = ("trunk", "front_ankle", "front_knee", "front_hip", "back_hip", "front_shoulder",
+             "bowling_shoulder")
+    return {n: float(np.degrees(result.joint_angles[n][0])) for n in names}
+
+
+#: the thesis's technique claims compared with what fastbowl finds: (claim, feature, sense)
+#: sense +1: the optimum's feature is larger than the baseline's; -1: smaller
+CLAIMS = {
+    "technique": (("front leg straighter (knee min)", "front_knee_min_deg", 1),
+                  ("front leg straighter (knee at release)", "front_knee_release_deg", 1),
+                  ("more trunk flexion", "trunk_flexion_ffc_to_release_deg", 1),
+                  ("higher peak horizontal GRF", "peak_grf_horizontal_N", 1)),
+    "configuration": (("bowling shoulder delayed at FFC (smaller angle)",
+                       "bowling_shoulder_ffc_deg", -1),
+                      ("front shoulder more flexed at FFC (smaller angle)",
+                       "front_shoulder_ffc_deg", -1),
+                      ("front knee straighter at FFC", "front_knee_ffc_deg", 1),
+                      ("front leg straighter (knee min)", "front_knee_min_deg", 1),
+                      ("more trunk flexion", "trunk_flexion_ffc_to_release_deg", 1),
+                      ("lower peak horizontal GRF", "peak_grf_horizontal_N", -1),
+                      ("lower peak vertical GRF", "peak_grf_vertical_N", -1)),
+    "strength": (("front knee slightly straighter (knee min)", "front_knee_min_deg", 1),),
+    "runup": (),
+}
+
+
+def compare_claims(study: str, base: dict, best: dict) -> list[dict]:
+    out = []
+    for claim, key, sense in CLAIMS[study]:
+        b, o = base[key], best[key]
+        out.append({"thesis": claim, "feature": key, "baseline": b, "optimum": o,
+                    "change": o - b, "agrees": bool(sense * (o - b) > 0)})
+    return out
+
+
+# ---- bowler files --------------------------------------------------------------------------------
+
+def with_release_rule(src: Path, dest: Path, landing_distance: float, ground: float = 0.0,
+                      how: str = "") -> Path:
+    """Copy the bowler TOML ``src`` to ``dest`` with the 9.1 release rule (landing distance)."""
+    doc = tomlkit.parse(Path(src).read_text())
+    rel = doc["release"]
+    rel["rule"] = "landing_distance"
+    rel["landing_distance"] = float(landing_distance)
+    rel["ground_height"] = float(ground)
+    if how:
+        rel["source"] = f"{how}; before: {rel.get('source', '')}"
+    dest.write_text(tomlkit.dumps(doc))
+    load_bowler(str(dest))
+    return dest
+
+
+def _write_fixed(src: Path, dest: Path, table: ParameterTable, x, how: str) -> Path:
+    """``src`` with fixed study values (strength scales, run-up speed) written in."""
+    from fastbowl.studies.write_bowler import write_bowler
+
+    sim = Simulator(str(src), "torque")
+    write_bowler(sim.bowler, table, np.asarray(x, float), sim, dest, how)
+    return dest
+
+
+def strength_table() -> ParameterTable:
+    return ParameterTable([Parameter(f"strength.{a}", "x", 0.5, 2.0, "strength",
+                                     (ACTIONS.index(a),), source="9.3")
+                           for a in STRENGTH_ACTIONS])
+
+
+def com_vx_table() -> ParameterTable:
+    return ParameterTable([Parameter("initial.com_vx", "m/s", -5.0, 5.0, "initial",
+                                     (IC_NAMES.index("com_vx"),), source="9.4")])
+
+
+# ---- the driver ----------------------------------------------------------------------------------
+
+def read_from(from_dir) -> tuple[Path, dict]:
+    """A finished study folder (``--from``): its bowler.toml and study.json."""
+    d = Path(from_dir)
+    js, bt = d / "study.json", d / "bowler.toml"
+    for p in (js, bt):
+        if not p.is_file():
+            raise InputError(str(p), None, "not found: --from needs a finished study folder "
+                                           "(study.json and bowler.toml)")
+    try:
+        data = json.loads(js.read_text())
+    except (OSError, ValueError) as exc:
+        raise InputError(str(js), None, f"not readable JSON: {exc}") from None
+    for key in ("study", "constraints"):
+        if key not in data:
+            raise InputError(str(js), key, "missing (not a fastbowl optimise study.json)")
+    if data["study"] != "configuration":
+        raise InputError(str(js), "study", f"--from needs the configuration study's optimum, "
+                                           f"got {data['study']!r}")
+    return bt, data
+
+
+def parse_speeds(text: str) -> tuple[float, ...]:
+    try:
+        v = tuple(float(s) for s in str(text).split(",") if s.strip())
+    except ValueError:
+        raise InputError(None, "--speeds", f"must be comma-separated numbers, got {text!r}") from None
+    if not v or any(not (0.5 <= s <= 15.0) for s in v):
+        raise InputError(None, "--speeds", f"each speed must be in 0.5..15 m/s, got {text!r}")
+    if len(set(v)) != len(v):
+        raise InputError(None, "--speeds", "speeds repeat")
+    return v
+
+
+def _checkpoint_for(checkpoint, tag: str | None):
+    if checkpoint is None or tag is None:
+        return checkpoint
+    p = Path(checkpoint)
+    return str(p.with_name(f"{p.stem}-{tag}{p.suffix}"))
+
+
+def _optimise(score, table, search: dict, progress, checkpoint):
+    from fastbowl.optimise import minimize
+
+    kw = dict(search)
+    kw["checkpoint"] = checkpoint
+    if kw.get("resume") and checkpoint is not None and not Path(checkpoint).exists():
+        kw["resume"] = False   # a runup speed not reached before the interruption
+    # every method starts from the study's starting bowler (GA: put into the first population)
+    return minimize(score, table.bounds, progress=progress, x0=table.start(score.sim), **kw)
+
+
+def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=None,
+              speeds=RUNUP_SPEEDS, plot: bool = False, progress=None) -> dict:
+    """Run one study; write OUT/study.json and OUT/bowler.toml (and figures with ``plot``),
+    all or nothing. ``search``: ``minimize`` keyword arguments (method, seed, max_evaluations,
+    workers, scheduler, checkpoint, resume)."""
+    from fastbowl.io import atomic_output_dir, write_json
+    from fastbowl.studies.write_bowler import bowler_file, write_bowler
+
+    if study not in STUDIES:
+        raise InputError(None, "STUDY", f"unknown study {study!r} (choose from {', '.join(STUDIES)})")
+    if study in ("strength", "runup") and from_dir is None:
+        raise InputError(None, "--from", f"the {study} study starts from the configuration "
+                                         "study's optimum: give its folder with --from")
+    if study in ("technique", "configuration") and from_dir is not None:
+        raise InputError(None, "--from", f"the {study} study starts from the matched bowler "
+                                         "(--bowler), not from another study")
+    t_start = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="fastbowl-optimise-") as work:
+        work = Path(work)
+        if from_dir is None:
+            src = bowler_file(load_bowler(bowler))
+            matched = Simulator(str(src), "torque")
+            matched_run = matched.run(observe="full")
+            cons = matched_constraints(matched, matched_run)
+            base_file = with_release_rule(
+                src, work / "base.toml", cons.landing_distance_m, cons.ground_height_m,
+                f"fastbowl optimise {study}: 9.1 release rule, the matched run's landing "
+                f"distance {cons.landing_distance_m:.4f} m")
+            matched_summary = {k: matched_run.summary[k] for k in
+                               ("ball_release_speed_mps", "landing_distance_m", "release_time_s")}
+        else:
+            src, prev = read_from(from_dir)
+            c = prev["constraints"]
+            cons = Constraints(**c)
+            base_file = work / "base.toml"
+            base_file.write_text(Path(src).read_text())
+            matched_summary = prev.get("matched")
+        if study == "strength":
+            tab = strength_table()
+            base_file = _write_fixed(base_file, work / "strength.toml", tab,
+                                     np.full(len(tab), STRENGTH_SCALE),
+                                     f"fastbowl optimise strength: x{STRENGTH_SCALE} (9.3)")
+        sim = Simulator(str(base_file), "torque")
+        table = study_table(study, cons)
+        score = BallSpeedScore(sim, table, cons)
+        if study == "strength":
+            # the baseline is the configuration optimum at its own strength
+            base_sim = Simulator(str(src), "torque")
+            base_score = BallSpeedScore(base_sim, table, cons)
+        else:
+            base_score = score
+        x_base = table.start(base_score.sim)
+        b_obj, b_per, b_run = base_score.evaluate(x_base, observe="full")
+        baseline = {"ball_speed_mps": float(b_run.summary["ball_release_speed_mps"]),
+                    "objective_mps": b_obj, "penalties": {k: v for k, v in b_per.items() if v}}
+        if study != "runup":
+            res = _optimise(score, table, search, progress, search.get("checkpoint"))
+            runs = [(None, sim, score, res)]
+        else:
+            runs = []
+            vx0 = float(sim.bowler["initial"]["com_velocity"][0])
+            for v in speeds:
+                tag = f"vx{v:.2f}"
+                f = _write_fixed(base_file, work / f"{tag}.toml", com_vx_table(), [v - vx0],
+                                 f"fastbowl optimise runup: COM vx at FFC {v} m/s (9.4)")
+                s_v = Simulator(str(f), "torque")
+                sc_v = BallSpeedScore(s_v, table, cons)
+                res = _optimise(sc_v, table, search, progress,
+                                _checkpoint_for(search.get("checkpoint"), tag))
+                runs.append((v, s_v, sc_v, res))
+        per_run = []
+        for v, s_v, sc_v, res in runs:
+            obj, per, r = sc_v.evaluate(res.x, observe="full")
+            per_run.append(dict(v=v, sim=s_v, score=sc_v, res=res, obj=obj, per=per, run=r))
+        best = max(per_run, key=lambda d: d["obj"])
+        o_run = best["run"]
+        opt_speed = float(o_run.summary["ball_release_speed_mps"])
+        b_speed = baseline["ball_speed_mps"]
+        viol = {k: v for k, v in best["per"].items() if v}
+        nfev = int(sum(d["res"].nfev for d in per_run))
+        wall = time.perf_counter() - t_start
+        method = search["method"]
+        seed = int(search["seed"])
+        b_feat = technique_features(b_run)
+        o_feat = technique_features(o_run)
+        th = dict(THESIS[study])
+        data = {
+            "study": study,
+            "bowler": str(bowler) if from_dir is None else str(Path(from_dir) / "bowler.toml"),
+            "from": None if from_dir is None else str(from_dir),
+            "baseline_ball_speed_mps": b_speed,
+            "optimised_ball_speed_mps": opt_speed,
+            "improvement_percent": 100.0 * (opt_speed - b_speed) / b_speed,
+            "objective_mps": best["obj"],
+            "penalties_incurred": bool(viol),
+            "constraint_violations": viol,
+            "evaluations": nfev,
+            "seed": seed,
+            "method": method,
+            "wall_time_s": wall,
+            "parameters": len(table),
+            "thesis": th,
+            "technique": {"baseline": b_feat, "optimum": o_feat,
+                          "thesis_claims": compare_claims(study, b_feat, o_feat)},
+            "initial_configuration_deg": {"baseline": initial_configuration(b_run),
+                                          "optimum": initial_configuration(o_run)},
+            "constraints": cons.as_dict(),
+            "matched": matched_summary,
+            "baseline": baseline,
+            "search": {"method": method, "seed": seed,
+                       "max_evaluations": search.get("max_evaluations"),
+                       "messages": [d["res"].message for d in per_run],
+                       "history": [list(map(float, d["res"].history)) for d in per_run],
+                       "history_nfev": [list(map(int, d["res"].history_nfev)) for d in per_run]},
+            "x": table.as_dict(best["res"].x),
+            "bounds": table.bounds_dict(),
+        }
+        if study == "runup":
+            data["speeds"] = [{"com_vx_mps": d["v"],
+                               "ball_speed_mps": float(d["run"].summary["ball_release_speed_mps"]),
+                               "objective_mps": d["obj"],
+                               "penalties_incurred": any(d["per"].values()),
+                               "front_knee_min_deg": technique_features(d["run"])["front_knee_min_deg"],
+                               "trunk_flexion_ffc_to_release_deg":
+                                   technique_features(d["run"])["trunk_flexion_ffc_to_release_deg"],
+                               "evaluations": int(d["res"].nfev)} for d in per_run]
+            data["optimum_com_vx_mps"] = best["v"]
+            data["baseline_com_vx_mps"] = float(sim.bowler["initial"]["com_velocity"][0])
+        how = (f"fastbowl optimise {study}, {method} seed {seed}, {nfev} evaluations, ball "
+               f"{opt_speed:.3f} m/s")
+        with atomic_output_dir(out) as tmp:
+            write_bowler(best["sim"].bowler, table, best["res"].x, best["sim"], tmp / "bowler.toml",
+                         how)
+            # the written bowler, simulated afresh, must give the optimum
+            check = Simulator(str(tmp / "bowler.toml"), "torque").run()
+            data["bowler_toml_ball_speed_mps"] = float(check.summary["ball_release_speed_mps"])
+            write_json(tmp / "study.json", data)
+            if plot:
+                from fastbowl.report.study_figures import write_study_figures
+
+                write_study_figures(tmp, study, b_run, o_run, data)
+    return data
