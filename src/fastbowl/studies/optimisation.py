@@ -524,5 +524,6 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
             if plot:
                 from fastbowl.report.study_figures import write_study_figures
 
-                write_study_figures(tmp, study, b_run, o_run, data)
+                speed_runs = ({d["v"]: d["run"] for d in per_run} if study == "runup" else None)
+                write_study_figures(tmp, study, b_run, o_run, data, speed_runs)
     return data

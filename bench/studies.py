@@ -1,0 +1,86 @@
+"""Evaluations to a thesis-level gain on the technique study, GA against CMA-ES (issue 14 item 5).
+
+    .venv/bin/python bench/studies.py [--evaluations 3000] [--seeds 1] [--workers 2] [--out F.json]
+
+Runs the technique study's score (fastbowl.studies.optimisation: 91 activation parameters,
+9.2.1 penalties, 9.1 release rule) with each method from the matched bowler, and reports per
+method and seed the best objective after each generation and the evaluations needed to reach
++2 %, +5 % and the thesis's +9.8 % over the baseline ball speed (None: not reached), with the
+wall time. The default method and budget of `fastbowl optimise` come from these figures
+(docs/optimise-studies.md 'Speed').
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+
+from fastbowl.optimise import minimize
+from fastbowl.simulate.simulator import Simulator
+from fastbowl.studies import optimisation as O
+from fastbowl.studies.write_bowler import bowler_file
+from fastbowl.bowler import load_bowler
+
+GAINS = (2.0, 5.0, 9.8)
+
+
+def technique_score(work: str):
+    src = bowler_file(load_bowler("felton2014"))
+    matched = Simulator(str(src), "torque")
+    cons = O.matched_constraints(matched)
+    f = O.with_release_rule(src, __import__("pathlib").Path(work) / "base.toml",
+                            cons.landing_distance_m, cons.ground_height_m)
+    sim = Simulator(str(f), "torque")
+    table = O.study_table("technique", cons)
+    return O.BallSpeedScore(sim, table, cons), table
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--evaluations", type=int, default=3000)
+    ap.add_argument("--methods", default="cmaes,ga")
+    ap.add_argument("--seeds", default="1")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", default=None)
+    a = ap.parse_args(argv)
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as work:
+        score, table = technique_score(work)
+        x0 = table.start(score.sim)
+        base = -score(x0)[0]
+        rows = []
+        for method in a.methods.split(","):
+            for seed in (int(s) for s in a.seeds.split(",")):
+                t0 = time.perf_counter()
+                res = minimize(score, table.bounds, method=method, seed=seed,
+                               max_evaluations=a.evaluations, workers=a.workers, x0=x0,
+                               progress=False)
+                wall = time.perf_counter() - t0
+                best = [-h for h in res.history]
+                reach = {}
+                for g in GAINS:
+                    target = base * (1 + g / 100)
+                    hit = [n for n, b in zip(res.history_nfev, best) if b >= target]
+                    reach[f"+{g:g}%"] = int(hit[0]) if hit else None
+                row = dict(method=method, seed=seed, evaluations=int(res.nfev), wall_s=wall,
+                           evaluations_per_s=res.nfev / wall, best_objective_mps=-float(res.fun),
+                           gain_percent=100 * (-float(res.fun) - base) / base,
+                           evaluations_to_gain=reach,
+                           curve=[[int(n), float(b)] for n, b in zip(res.history_nfev, best)])
+                rows.append(row)
+                print(json.dumps({k: v for k, v in row.items() if k != "curve"}), flush=True)
+    out = dict(study="technique", baseline_ball_speed_mps=base, thesis_gain_percent=9.8,
+               workers=a.workers, cpus=len(os.sched_getaffinity(0)), runs=rows)
+    if a.out:
+        with open(a.out, "w") as fh:
+            json.dump(out, fh, indent=1)
+    return out
+
+
+if __name__ == "__main__":
+    main()
