@@ -333,6 +333,13 @@ def com_vx_table() -> ParameterTable:
 
 # ---- the driver ----------------------------------------------------------------------------------
 
+def bowler_file_of(bowler) -> Path:
+    """The TOML file of a bowler name or path."""
+    from fastbowl.studies.write_bowler import bowler_file
+
+    return bowler_file(load_bowler(bowler))
+
+
 def read_from(from_dir) -> tuple[Path, dict]:
     """A finished study folder (``--from``): its bowler.toml and study.json."""
     d = Path(from_dir)
@@ -390,7 +397,7 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
     all or nothing. ``search``: ``minimize`` keyword arguments (method, seed, max_evaluations,
     workers, scheduler, checkpoint, resume)."""
     from fastbowl.io import atomic_output_dir, write_json
-    from fastbowl.studies.write_bowler import bowler_file, write_bowler
+    from fastbowl.studies.write_bowler import write_bowler
 
     if study not in STUDIES:
         raise InputError(None, "STUDY", f"unknown study {study!r} (choose from {', '.join(STUDIES)})")
@@ -404,7 +411,7 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
     with tempfile.TemporaryDirectory(prefix="fastbowl-optimise-") as work:
         work = Path(work)
         if from_dir is None:
-            src = bowler_file(load_bowler(bowler))
+            src = bowler_file_of(bowler)
             matched = Simulator(str(src), "torque")
             matched_run = matched.run(observe="full")
             cons = matched_constraints(matched, matched_run)
@@ -456,17 +463,33 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
                 runs.append((v, s_v, sc_v, res))
         per_run = []
         for v, s_v, sc_v, res in runs:
-            obj, per, r = sc_v.evaluate(res.x, observe="full")
-            per_run.append(dict(v=v, sim=s_v, score=sc_v, res=res, obj=obj, per=per, run=r))
+            x = np.asarray(res.x, float)
+            obj, per, r = sc_v.evaluate(x, observe="full")
+            # the start is a candidate too (CMA-ES does not score its mean): on a short budget
+            # the search may find nothing better than where it began
+            x_s = table.start(s_v)
+            obj_s, per_s, r_s = sc_v.evaluate(x_s, observe="full")
+            kept = obj_s > obj
+            if kept:
+                x, obj, per, r = x_s, obj_s, per_s, r_s
+            per_run.append(dict(v=v, sim=s_v, score=sc_v, res=res, x=x, obj=obj, per=per, run=r,
+                                start_kept=bool(kept)))
         best = max(per_run, key=lambda d: d["obj"])
-        o_run = best["run"]
-        opt_speed = float(o_run.summary["ball_release_speed_mps"])
-        b_speed = baseline["ball_speed_mps"]
-        viol = {k: v for k, v in best["per"].items() if v}
         nfev = int(sum(d["res"].nfev for d in per_run))
-        wall = time.perf_counter() - t_start
         method = search["method"]
         seed = int(search["seed"])
+        how = (f"fastbowl optimise {study}, {method} seed {seed}, {nfev} evaluations, ball "
+               f"{float(best['run'].summary['ball_release_speed_mps']):.3f} m/s")
+        # the optimum as written (bowler.toml): what `fastbowl simulate` gives is what is reported
+        written = work / "optimum.toml"
+        write_bowler(best["sim"].bowler, table, best["x"], best["sim"], written, how)
+        w_sim = Simulator(str(written), "torque")
+        o_obj, o_per, o_run = BallSpeedScore(w_sim, table, cons).evaluate(table.start(w_sim),
+                                                                          observe="full")
+        opt_speed = float(o_run.summary["ball_release_speed_mps"])
+        b_speed = baseline["ball_speed_mps"]
+        viol = {k: v for k, v in o_per.items() if v}
+        wall = time.perf_counter() - t_start
         b_feat = technique_features(b_run)
         o_feat = technique_features(o_run)
         th = dict(THESIS[study])
@@ -477,7 +500,8 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
             "baseline_ball_speed_mps": b_speed,
             "optimised_ball_speed_mps": opt_speed,
             "improvement_percent": 100.0 * (opt_speed - b_speed) / b_speed,
-            "objective_mps": best["obj"],
+            "objective_mps": o_obj,
+            "search_objective_mps": best["obj"],
             "penalties_incurred": bool(viol),
             "constraint_violations": viol,
             "evaluations": nfev,
@@ -498,7 +522,8 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
                        "messages": [d["res"].message for d in per_run],
                        "history": [list(map(float, d["res"].history)) for d in per_run],
                        "history_nfev": [list(map(int, d["res"].history_nfev)) for d in per_run]},
-            "x": table.as_dict(best["res"].x),
+            "start_kept": [d["start_kept"] for d in per_run],
+            "x": table.as_dict(best["x"]),
             "bounds": table.bounds_dict(),
         }
         if study == "runup":
@@ -512,14 +537,8 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
                                "evaluations": int(d["res"].nfev)} for d in per_run]
             data["optimum_com_vx_mps"] = best["v"]
             data["baseline_com_vx_mps"] = float(sim.bowler["initial"]["com_velocity"][0])
-        how = (f"fastbowl optimise {study}, {method} seed {seed}, {nfev} evaluations, ball "
-               f"{opt_speed:.3f} m/s")
         with atomic_output_dir(out) as tmp:
-            write_bowler(best["sim"].bowler, table, best["res"].x, best["sim"], tmp / "bowler.toml",
-                         how)
-            # the written bowler, simulated afresh, must give the optimum
-            check = Simulator(str(tmp / "bowler.toml"), "torque").run()
-            data["bowler_toml_ball_speed_mps"] = float(check.summary["ball_release_speed_mps"])
+            (tmp / "bowler.toml").write_text(written.read_text())
             write_json(tmp / "study.json", data)
             if plot:
                 from fastbowl.report.study_figures import write_study_figures

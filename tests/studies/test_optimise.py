@@ -1,0 +1,148 @@
+"""fastbowl optimise: the technique study on a short budget improves on the matched run with no
+penalties and repeats with its seed; study.json's keys; the strength and runup studies from a
+configuration optimum; the written bowler reproduces the optimum; bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from fastbowl.cli import main
+from fastbowl.errors import InputError
+from fastbowl.simulate.simulator import Simulator
+from fastbowl.studies import optimisation as O
+
+pytestmark = pytest.mark.timeout(900)
+
+SEARCH = dict(method="cmaes", seed=3, max_evaluations=68, workers=1, scheduler=None,
+              checkpoint=None, resume=False)
+KEYS = ("study", "baseline_ball_speed_mps", "optimised_ball_speed_mps", "improvement_percent",
+        "penalties_incurred", "constraint_violations", "evaluations", "seed", "method",
+        "wall_time_s", "thesis", "technique")
+FEATURES = ("front_knee_ffc_deg", "front_knee_min_deg", "front_knee_release_deg",
+            "trunk_flexion_ffc_to_release_deg", "bowling_shoulder_ffc_deg",
+            "peak_grf_horizontal_N", "peak_grf_vertical_N", "landing_distance_m")
+
+
+@pytest.fixture(scope="module")
+def technique(tmp_path_factory):
+    d = tmp_path_factory.mktemp("opt")
+    a = O.run_study("technique", d / "a", search=SEARCH, progress=False)
+    b = O.run_study("technique", d / "b", search=SEARCH, progress=False)
+    return d, a, b
+
+
+def test_technique_improves_without_penalties(technique):
+    d, a, _ = technique
+    assert a["optimised_ball_speed_mps"] > a["baseline_ball_speed_mps"] + 0.05
+    assert a["improvement_percent"] > 0.1
+    assert a["penalties_incurred"] is False and a["constraint_violations"] == {}
+    assert a["evaluations"] == SEARCH["max_evaluations"]
+    assert a["parameters"] == 91
+    on_disk = json.loads((d / "a" / "study.json").read_text())
+    for k in KEYS:
+        assert k in on_disk, k
+    for k in ("baseline_ball_speed_mps", "optimised_ball_speed_mps", "improvement_percent"):
+        assert k in on_disk["thesis"]
+    for side in ("baseline", "optimum"):
+        for f in FEATURES:
+            assert math.isfinite(on_disk["technique"][side][f]), f
+    # the release rule of 9.1 keeps the matched run's landing distance
+    assert on_disk["technique"]["optimum"]["landing_distance_m"] == pytest.approx(
+        on_disk["constraints"]["landing_distance_m"], abs=0.02)
+
+
+def test_technique_repeats_with_its_seed(technique):
+    _, a, b = technique
+    assert a["optimised_ball_speed_mps"] == b["optimised_ball_speed_mps"]
+    assert a["x"] == b["x"]
+
+
+def test_written_bowler_reproduces_the_optimum(technique):
+    d, a, _ = technique
+    r = Simulator(str(d / "a" / "bowler.toml"), "torque").run()
+    assert r.summary["ball_release_speed_mps"] == pytest.approx(a["optimised_ball_speed_mps"],
+                                                                 abs=1e-9)
+
+
+def test_constraints_are_scored_not_crashes():
+    """A run that breaks the caps or never releases gets the 9.2.1 / not-released penalties."""
+    src = O.bowler_file_of("felton2014")
+    sim = Simulator(str(src), "torque")
+    cons = O.matched_constraints(sim)
+    assert cons.wrist_activation_caps == {"bowling_wrist_flexion": 0.74,
+                                          "bowling_wrist_extension": 0.61}
+    tight = O.Constraints(cons.landing_distance_m, cons.shoulder_peak_deg_s - 10.0,
+                          cons.wrist_peak_deg_s, cons.wrist_activation_caps)
+    table = O.study_table("technique", tight)
+    obj, per, r = O.BallSpeedScore(sim, table, tight).evaluate(table.start(sim))
+    assert per["bowling_shoulder_peak_angular_velocity_deg_s"] == pytest.approx(-10.0, abs=1e-6)
+    assert obj == pytest.approx(r.summary["ball_release_speed_mps"] - 10.0, abs=1e-6)
+    # a run stopped (max_time 50 ms) before the ball is released
+    short = Simulator(str(src), "torque", t_max=0.05)
+    obj, per, r = O.BallSpeedScore(short, table, tight).evaluate(table.start(short))
+    assert not r.summary["released"]
+    assert per["not_released"] == O.NOT_RELEASED_MPS and obj <= O.NOT_RELEASED_MPS
+
+
+def test_configuration_table_has_115_parameters():
+    cons = O.Constraints(5.0, 1500.0, 1400.0, {"bowling_wrist_flexion": 0.74,
+                                               "bowling_wrist_extension": 0.61})
+    t = O.study_table("configuration", cons)
+    assert len(t) == 115
+    b = dict(zip(t.names, t.bounds.tolist()))
+    assert b["bowling_wrist_flexion.a1"] == [0.0, 0.74]
+    assert b["front_knee_flexion.a0"] == [0.25, 0.5]
+    assert b["initial.front_shoulder_angle"] == pytest.approx([-math.radians(60), math.radians(60)])
+
+
+def test_strength_and_runup_from_a_configuration_optimum(tmp_path):
+    s = dict(SEARCH, max_evaluations=17)
+    c = O.run_study("configuration", tmp_path / "c", search=s, progress=False)
+    assert c["parameters"] == 115 and c["evaluations"] == 17
+    st = O.run_study("strength", tmp_path / "s", search=s, from_dir=tmp_path / "c",
+                     progress=False)
+    # the baseline of the strength study is the configuration optimum at its own strength
+    assert st["baseline_ball_speed_mps"] == pytest.approx(c["optimised_ball_speed_mps"], abs=1e-9)
+    assert st["parameters"] == 91 and st["evaluations"] == 17
+    assert "x1.05" in (tmp_path / "s" / "bowler.toml").read_text()
+    ru = O.run_study("runup", tmp_path / "r", search=s, from_dir=tmp_path / "c",
+                     speeds=(5.0, 6.0), plot=True, progress=False)
+    assert [v["com_vx_mps"] for v in ru["speeds"]] == [5.0, 6.0]
+    assert ru["optimum_com_vx_mps"] in (5.0, 6.0)
+    assert ru["evaluations"] == 34
+    best = max(ru["speeds"], key=lambda v: v["objective_mps"])
+    assert ru["optimised_ball_speed_mps"] == best["ball_speed_mps"]
+    r = Simulator(str(tmp_path / "r" / "bowler.toml"), "torque").run()
+    assert r.summary["com_velocity_ffc_mps"][0] == pytest.approx(ru["optimum_com_vx_mps"], abs=1e-9)
+    for f in ("figure_9_1_angles.png", "figure_9_4_grf.png", "figure_9_5_stick.png",
+              "table_9_1.png", "figure_9_14_runup.png", "figure_9_15_runup_stick.png"):
+        assert (tmp_path / "r" / f).stat().st_size > 1000, f
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["optimise", "strength"], ["--from"]),
+    (["optimise", "runup", "--speeds", "5,x"], ["--speeds"]),
+    (["optimise", "runup", "--speeds", "5,5"], ["--speeds", "repeat"]),
+    (["optimise", "technique", "--evaluations", "0"], ["--evaluations"]),
+    (["optimise", "technique", "--bowler", "nosuch.toml"], ["nosuch.toml"]),
+])
+def test_bad_input(tmp_path, capsys, argv, words):
+    out = tmp_path / "o"
+    assert main(argv + ["--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    for w in words:
+        assert w in err
+    assert not out.exists()
+
+
+def test_from_must_be_a_configuration_study(tmp_path, capsys, technique):
+    d, _, _ = technique
+    assert main(["optimise", "strength", "--from", str(d / "a"), "--out", str(tmp_path / "o")]) == 2
+    assert "configuration" in capsys.readouterr().err
+    assert main(["optimise", "runup", "--from", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
+    assert "study.json" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
