@@ -45,6 +45,7 @@ def main(argv=None):
     ap.add_argument("--methods", default="cmaes,ga")
     ap.add_argument("--seeds", default="1")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--sigma0", default="0.02", help="CMA-ES initial steps (comma list)")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
     import tempfile
@@ -54,12 +55,17 @@ def main(argv=None):
         x0 = table.start(score.sim)
         base = -score(x0)[0]
         rows = []
+        cases = []
         for method in a.methods.split(","):
+            for opt in ([{"sigma0": float(v)} for v in a.sigma0.split(",")]
+                        if method == "cmaes" else [{}]):
+                cases.append((method, opt))
+        for method, opt in cases:
             for seed in (int(s) for s in a.seeds.split(",")):
                 t0 = time.perf_counter()
                 res = minimize(score, table.bounds, method=method, seed=seed,
                                max_evaluations=a.evaluations, workers=a.workers, x0=x0,
-                               progress=False)
+                               progress=False, **opt)
                 wall = time.perf_counter() - t0
                 best = [-h for h in res.history]
                 reach = {}
@@ -67,7 +73,7 @@ def main(argv=None):
                     target = base * (1 + g / 100)
                     hit = [n for n, b in zip(res.history_nfev, best) if b >= target]
                     reach[f"+{g:g}%"] = int(hit[0]) if hit else None
-                row = dict(method=method, seed=seed, evaluations=int(res.nfev), wall_s=wall,
+                row = dict(method=method, options=opt, seed=seed, evaluations=int(res.nfev), wall_s=wall,
                            evaluations_per_s=res.nfev / wall, best_objective_mps=-float(res.fun),
                            gain_percent=100 * (-float(res.fun) - base) / base,
                            evaluations_to_gain=reach,

@@ -146,3 +146,11 @@ def test_from_must_be_a_configuration_study(tmp_path, capsys, technique):
     assert main(["optimise", "runup", "--from", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
     assert "study.json" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_cli_default_method_is_the_studies():
+    from fastbowl.cli import build_parser
+
+    args = build_parser().parse_args(["optimise", "technique", "--out", "x"])
+    assert args.method == O.DEFAULT_METHOD
+    assert args.evaluations is None   # then O.DEFAULT_EVALUATIONS[study]

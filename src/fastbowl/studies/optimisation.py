@@ -112,6 +112,10 @@ TRUNK_SHIFT_BOUNDS = {"ARE": (2.0, math.radians(7.5)), "ASE": (2.0, math.radians
 
 #: defaults chosen by bench/studies.py (docs/optimise-studies.md 'Speed')
 DEFAULT_METHOD = "cmaes"
+#: method options of the studies: CMA-ES starts from the study's starting bowler with a step of
+#: 0.02 of each box (pycma's 0.25 puts nearly every sample far beyond the 9.2.1 caps: the matched
+#: run sits on them, and 0.25 overshoots the bowling-shoulder peak by 100-500 deg/s, each -1 m/s)
+METHOD_OPTIONS = {"cmaes": {"sigma0": 0.02}, "ga": {}, "sa": {}}
 DEFAULT_EVALUATIONS = {"technique": 6000, "configuration": 6000, "strength": 3000, "runup": 1500}
 
 
@@ -388,7 +392,8 @@ def _optimise(score, table, search: dict, progress, checkpoint):
     if kw.get("resume") and checkpoint is not None and not Path(checkpoint).exists():
         kw["resume"] = False   # a runup speed not reached before the interruption
     # every method starts from the study's starting bowler (GA: put into the first population)
-    return minimize(score, table.bounds, progress=progress, x0=table.start(score.sim), **kw)
+    opts = dict(METHOD_OPTIONS.get(kw["method"], {}))
+    return minimize(score, table.bounds, progress=progress, x0=table.start(score.sim), **opts, **kw)
 
 
 def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=None,
