@@ -154,3 +154,12 @@ def test_cli_default_method_is_the_studies():
     args = build_parser().parse_args(["optimise", "technique", "--out", "x"])
     assert args.method == O.DEFAULT_METHOD
     assert args.evaluations is None   # then O.DEFAULT_EVALUATIONS[study]
+
+
+def test_cli_help_states_the_default_budgets():
+    from fastbowl.cli import build_parser
+
+    sub = build_parser()._subparsers._group_actions[0].choices["optimise"]
+    text = " ".join(sub.description.split())
+    for study, n in O.DEFAULT_EVALUATIONS.items():
+        assert f"{study} {n}" in text

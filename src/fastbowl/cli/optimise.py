@@ -18,7 +18,9 @@ def register(sub) -> None:
                     "activations, FFC configuration, trunk-function translations), strength "
                     "(x1.05 maximal torques, from a configuration optimum), runup (activations "
                     "per COM speed at FFC, from a configuration optimum). Writes OUT/study.json "
-                    "and OUT/bowler.toml.",
+                    "and OUT/bowler.toml. Default budgets (--evaluations; per speed for runup): "
+                    "technique 3000, configuration 3000, strength 2000, runup 400; reference "
+                    "docs/optimise-studies.md.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("study", metavar="STUDY", choices=("technique", "configuration", "strength", "runup"),
                    help="technique | configuration | strength | runup")

@@ -116,7 +116,7 @@ DEFAULT_METHOD = "cmaes"
 #: 0.02 of each box (pycma's 0.25 puts nearly every sample far beyond the 9.2.1 caps: the matched
 #: run sits on them, and 0.25 overshoots the bowling-shoulder peak by 100-500 deg/s, each -1 m/s)
 METHOD_OPTIONS = {"cmaes": {"sigma0": 0.02}, "ga": {}, "sa": {}}
-DEFAULT_EVALUATIONS = {"technique": 6000, "configuration": 6000, "strength": 3000, "runup": 1500}
+DEFAULT_EVALUATIONS = {"technique": 3000, "configuration": 3000, "strength": 2000, "runup": 400}
 
 
 # ---- constraints (9.1, 9.2.1, 6.2.2) ---------------------------------------------------------
@@ -243,6 +243,9 @@ def technique_features(result) -> dict:
     knee = np.degrees(np.asarray(ja["front_knee"])[upto])
     trunk = np.degrees(np.asarray(ja["trunk"])[upto])
     grf = np.asarray(result.grf["front_total"])[upto]
+    ankle = np.degrees(np.asarray(ja["front_ankle"])[upto])
+    tu = t[upto]
+    mid = int(np.argmin(np.abs(tu - 0.5 * tu[-1])))
     s = result.summary
     return {
         "front_knee_ffc_deg": float(knee[0]),
@@ -251,7 +254,9 @@ def technique_features(result) -> dict:
         "trunk_ffc_deg": float(trunk[0]),
         "trunk_release_deg": float(trunk[-1]),
         "trunk_flexion_ffc_to_release_deg": float(trunk[0] - trunk[-1]),
+        "front_ankle_mean_deg": float(ankle.mean()),
         "bowling_shoulder_ffc_deg": float(np.degrees(ja["bowling_shoulder"][0])),
+        "bowling_shoulder_mid_deg": float(np.degrees(ja["bowling_shoulder"][mid])),
         "front_shoulder_ffc_deg": float(np.degrees(ja["front_shoulder"][0])),
         "peak_grf_horizontal_N": float(np.abs(grf[:, 0]).max()),
         "peak_grf_vertical_N": float(grf[:, 1].max()),
@@ -271,9 +276,12 @@ def initial_configuration(result) -> dict:
 #: the thesis's technique claims compared with what fastbowl finds: (claim, feature, sense)
 #: sense +1: the optimum's feature is larger than the baseline's; -1: smaller
 CLAIMS = {
-    "technique": (("front leg straighter (knee min)", "front_knee_min_deg", 1),
+    "technique": (("front ankle more extended (mean angle)", "front_ankle_mean_deg", 1),
+                  ("front leg straighter (knee min)", "front_knee_min_deg", 1),
                   ("front leg straighter (knee at release)", "front_knee_release_deg", 1),
                   ("more trunk flexion", "trunk_flexion_ffc_to_release_deg", 1),
+                  ("bowling arm delayed (shoulder angle at mid-phase)",
+                   "bowling_shoulder_mid_deg", -1),
                   ("higher peak horizontal GRF", "peak_grf_horizontal_N", 1)),
     "configuration": (("bowling shoulder delayed at FFC (smaller angle)",
                        "bowling_shoulder_ffc_deg", -1),
