@@ -5,7 +5,7 @@
 Runs the technique study's score (fastbowl.studies.optimisation: 91 activation parameters,
 9.2.1 penalties, 9.1 release rule) with each method from the matched bowler, and reports per
 method and seed the best objective after each generation and the evaluations needed to reach
-+2 %, +5 % and the thesis's +9.8 % over the baseline ball speed (None: not reached), with the
++0.5, +1, +2, +5 % and the thesis's +9.8 % over the baseline ball speed (None: not reached), with the
 wall time. The default method and budget of `fastbowl optimise` come from these figures
 (docs/optimise-studies.md 'Speed').
 """
@@ -17,23 +17,21 @@ import json
 import os
 import time
 
-import numpy as np
+from pathlib import Path
 
 from fastbowl.optimise import minimize
 from fastbowl.simulate.simulator import Simulator
 from fastbowl.studies import optimisation as O
-from fastbowl.studies.write_bowler import bowler_file
-from fastbowl.bowler import load_bowler
 
-GAINS = (2.0, 5.0, 9.8)
+GAINS = (0.5, 1.0, 2.0, 5.0, 9.8)
 
 
 def technique_score(work: str):
-    src = bowler_file(load_bowler("felton2014"))
+    src = O.bowler_file_of("felton2014")
     matched = Simulator(str(src), "torque")
     cons = O.matched_constraints(matched)
-    f = O.with_release_rule(src, __import__("pathlib").Path(work) / "base.toml",
-                            cons.landing_distance_m, cons.ground_height_m)
+    f = O.with_release_rule(src, Path(work) / "base.toml", cons.landing_distance_m,
+                            cons.ground_height_m)
     sim = Simulator(str(f), "torque")
     table = O.study_table("technique", cons)
     return O.BallSpeedScore(sim, table, cons), table
