@@ -64,9 +64,19 @@ def test_objective_scores_targets_only(sim):
     assert score == pytest.approx(math.sqrt((s2 ** 2 + s4 ** 2) / 2) + comps["penalty_percent"])
 
 
+#: targets the built-in bowler (matched to TARGETS) does not meet, so a short search has
+#: something to improve
+OTHER_TARGETS = """ball_release_speed_mps = 36.5
+landing_distance_m = 12.0
+com_velocity_release_mps = [3.10, 0.40]
+"""
+
+
 def _match(tmp_path, name, *extra):
     out = tmp_path / name
-    rc = main(["match", "--bowler", "felton2014", "--targets", str(TARGETS), "--out", str(out),
+    targets = tmp_path / "other_targets.toml"
+    targets.write_text(OTHER_TARGETS)
+    rc = main(["match", "--bowler", "felton2014", "--targets", str(targets), "--out", str(out),
                "--evaluations", "24", "--workers", "1", *extra])
     return rc, out
 
@@ -131,6 +141,9 @@ def twin_folder(tmp_path_factory):
 
 
 def test_match_performance_all_six(tmp_path, twin_folder):
+    """The twin experiment's suite version: all six components against the processed twin, the
+    Table 8.4 joints, and a short search that improves on the bowler's own values (the full run
+    is tools/twin_match.py: 3.56 % at the default budget, docs/match.md)."""
     out = tmp_path / "mp"
     rc = main(["match", "--bowler", "felton2014", "--performance", str(twin_folder), "--out",
                str(out), "--evaluations", "24", "--workers", "1"])
@@ -141,7 +154,8 @@ def test_match_performance_all_six(tmp_path, twin_folder):
     assert set(m["joint_rms_deg"]) == {"front_mtp", "front_ankle", "front_knee", "front_hip",
                                        "back_hip", "front_shoulder", "bowling_shoulder",
                                        "bowling_elbow", "bowling_wrist"}
-    assert m["score_percent"] <= m["start_score_percent"]
+    # 24 evaluations (about one CMA-ES generation of 18 and a bit): measured 7.50 -> 6.98 %
+    assert m["score_percent"] < 0.95 * m["start_score_percent"]
 
 
 def test_performance_of_another_bowler(tmp_path, twin_folder):
@@ -210,7 +224,7 @@ def test_dask_equals_local(tmp_path, scheduler):
     rc, local = _match(tmp_path, "local", "--seed", "5")
     assert rc == 0
     out = tmp_path / "dask"
-    rc = main(["match", "--bowler", "felton2014", "--targets", str(TARGETS), "--out", str(out),
+    rc = main(["match", "--bowler", "felton2014", "--targets", str(tmp_path / "other_targets.toml"), "--out", str(out),
                "--evaluations", "24", "--seed", "5", "--scheduler", scheduler])
     assert rc == 0
     a = json.loads((local / "match.json").read_text())
@@ -237,3 +251,20 @@ def test_foot_penalties_keep_the_start_a_front_foot_contact(sim):
     _, s = f.evaluate(x)
     assert s["penalties"]["ffc_vertical_force_excess_N"] == 0.0
     assert s["penalties"]["ffc_heel_force_N"] == 0.0
+
+
+def test_checkpoint_resume_equals_one_run(tmp_path):
+    """A match stopped at 24 evaluations (inside its second CMA-ES generation) and resumed to 36 gives the
+    result of one 36-evaluation run."""
+    ck = tmp_path / "run.sqlite"
+    rc, _ = _match(tmp_path, "a", "--checkpoint", str(ck))  # 24 evaluations
+    assert rc == 0
+    targets = tmp_path / "other_targets.toml"
+    common = ["match", "--bowler", "felton2014", "--targets", str(targets), "--workers", "1"]
+    assert main(common + ["--out", str(tmp_path / "b"), "--evaluations", "36", "--checkpoint",
+                          str(ck), "--resume"]) == 0
+    assert main(common + ["--out", str(tmp_path / "c"), "--evaluations", "36"]) == 0
+    b = json.loads((tmp_path / "b" / "match.json").read_text())
+    c = json.loads((tmp_path / "c" / "match.json").read_text())
+    assert b["evaluations"] == c["evaluations"] == 36
+    assert b["parameters"] == c["parameters"] and b["score_percent"] == c["score_percent"]
