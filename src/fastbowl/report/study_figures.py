@@ -137,6 +137,10 @@ def runup_curve(path, data: dict):
     b = [s["ball_speed_mps"] for s in sp]
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     ax.plot(v, b, "o-", color="tab:blue", label="fastbowl (optimised per speed)")
+    pen = [(s["com_vx_mps"], s["ball_speed_mps"]) for s in sp if s["penalties_incurred"]]
+    if pen:
+        ax.plot(*zip(*pen), "o", mfc="white", mec="tab:red", ms=9,
+                label="constraints broken (penalised)")
     ax.plot([data["baseline_com_vx_mps"]], [data["baseline_ball_speed_mps"]], "ks",
             label="baseline (configuration optimum)")
     ax.axvline(data["optimum_com_vx_mps"], color="tab:blue", lw=0.7, ls=":")
