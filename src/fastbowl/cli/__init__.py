@@ -29,6 +29,7 @@ COMMAND_MODULES = (
     "study",
     "report",
     "match",
+    "optimise",
 )
 
 
