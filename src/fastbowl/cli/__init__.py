@@ -26,6 +26,7 @@ COMMAND_MODULES = (
     "fourier",
     "synth",
     "history",
+    "determine",
 )
 
 

@@ -192,9 +192,10 @@ def common_parameters(trials, hand_length: float) -> list[Parameter]:
     return out
 
 
-def trial_parameters(trial: Trial, i: int) -> list[Parameter]:
-    """The 4 parameters of trial i: COM velocity x, y and trunk angular velocity offsets at FFC,
-    and the release shoulder angle."""
+def trial_parameters(trial: Trial, i: int, number: int | None = None) -> list[Parameter]:
+    """The 4 parameters of trial index i (named trial<number>, default i + 1): COM velocity x, y
+    and trunk angular velocity offsets at FFC, and the release shoulder angle."""
+    n = i + 1 if number is None else number
     v = COM_VELOCITY_TOLERANCE
     w = TRUNK_RATE_TOLERANCE
     lo, hi = trial.release_window
@@ -202,13 +203,13 @@ def trial_parameters(trial: Trial, i: int) -> list[Parameter]:
         raise InputError(str(Path(trial.folder) / "angles.csv"), "bowling_shoulder",
                          f"the release window of shoulder angles is empty ({lo:.4f} -> {hi:.4f} rad)")
     return [
-        Parameter(f"trial{i + 1}_com_vx_offset", "m/s", -v, v, "initial", (IC_NAMES.index("com_vx"),),
+        Parameter(f"trial{n}_com_vx_offset", "m/s", -v, v, "initial", (IC_NAMES.index("com_vx"),),
                   trial=i, source="7.2.1.1"),
-        Parameter(f"trial{i + 1}_com_vy_offset", "m/s", -v, v, "initial", (IC_NAMES.index("com_vy"),),
+        Parameter(f"trial{n}_com_vy_offset", "m/s", -v, v, "initial", (IC_NAMES.index("com_vy"),),
                   trial=i, source="7.2.1.1"),
-        Parameter(f"trial{i + 1}_trunk_angular_velocity_offset", "rad/s", -w, w, "initial",
+        Parameter(f"trial{n}_trunk_angular_velocity_offset", "rad/s", -w, w, "initial",
                   (IC_NAMES.index("trunk_angular_velocity"),), trial=i, source="7.2.1.1"),
-        Parameter(f"trial{i + 1}_release_shoulder_angle", "rad", lo, hi, "release", trial=i,
+        Parameter(f"trial{n}_release_shoulder_angle", "rad", lo, hi, "release", trial=i,
                   start=0.5 * (lo + hi), source="7.2.2.2 (recorded bowling-shoulder angle over the release window)"),
     ]
 
@@ -288,13 +289,14 @@ class Evaluation:
     ``table``, ``x``: a Determination's table and the determined values (only the common ones
     are used). Calling it with the 4 free values returns (score, {"P4": score})."""
 
-    def __init__(self, bowler, folder, table: ParameterTable, x, *, simulator_options=None):
+    def __init__(self, bowler, folder, table: ParameterTable, x, *, number: int = 4,
+                 simulator_options=None):
         from fastbowl.bowler import load_bowler
         from fastbowl.simulate.simulator import Simulator
 
         b = bowler if hasattr(bowler, "data") else load_bowler(bowler)
         self.trial = Trial(folder)
-        self.free = ParameterTable(trial_parameters(self.trial, 0))
+        self.free = ParameterTable(trial_parameters(self.trial, 0, number))
         self.sim = Simulator(b, "angle", performance=self.trial.folder, **dict(simulator_options or {}))
         self.penalty_table = determination_table()
         kw = table.kwargs(x, self.sim, None)
