@@ -36,6 +36,8 @@ import numpy as np
 import tomlkit
 
 THESIS_DATA = "/work/shared/data/felton2014.toml"
+#: draws of the true parameters tried before giving up
+MAX_DRAWS = 20
 #: Table 7.2 / 7.4 (thesis): S1 force %, S2 COM %, S3 trunk deg, S4 ball %, overall %
 THESIS_KEYS = ("S1_force_percent", "S2_com_percent", "S3_trunk_deg", "S4_ball_percent", "score_percent")
 
@@ -60,9 +62,8 @@ def initial_conditions(data: dict) -> list[dict]:
              "trunk_angular_velocity": -math.radians(abs(r["trunk_angular_velocity_deg_s"]))} for r in rows]
 
 
-def true_values(study, seed: int) -> np.ndarray:
+def true_values(study, rng) -> np.ndarray:
     """The built-in values of the 18 viscoelastic parameters moved by 10-30 % inside their bounds."""
-    rng = np.random.default_rng(seed)
     x = study.table.base_values(study.sims[0])
     b = study.table.bounds
     out = x.copy()
@@ -72,6 +73,17 @@ def true_values(study, seed: int) -> np.ndarray:
         down = x[i] * (1 - f)
         out[i] = up if (rng.random() < 0.5 and up < b[i, 1]) or down <= b[i, 0] else down
     return out
+
+
+def true_penalty(path: Path) -> float:
+    """The 7.3.2 penalty (%) of the true bowler's own delivery (what synth writes)."""
+    from fastbowl.scoring import apply_penalties, determination_table, penalty_quantities
+    from fastbowl.simulate import simulate
+
+    res = simulate(str(path), mode="angle", output_dt=1 / 1500, after_release_s=0.05)
+    if res.release_time is None:
+        return math.inf
+    return apply_penalties(penalty_quantities(res), determination_table())[0]
 
 
 def write_true_bowler(study, x_true, ic: dict, path: Path) -> None:
@@ -97,7 +109,7 @@ def main(argv=None) -> int:
     ap.add_argument("--evaluations", type=int, default=None)
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--noise-mm", type=float, default=1.0)
-    ap.add_argument("--force-noise-N", dest="force_noise", type=float, default=10.0)
+    ap.add_argument("--force-noise-N", dest="force_noise", type=float, default=5.0)
     a = ap.parse_args(argv)
 
     from fastbowl.studies.determination import Determination
@@ -108,31 +120,48 @@ def main(argv=None) -> int:
     ics = initial_conditions(data)
     t_start = time.perf_counter()
     # the true parameters: base values of the built-in bowler's table (any folder gives them)
+    # the true parameters: the built-in bowler's values (read through a determination table of
+    # a first synthetic trial of it) moved 10-30 %; a draw whose true deliveries break the 7.3.2
+    # limits (foot movement, bouncing, wobbling) is drawn again: a recorded bowler keeps them
+    boot = out / "boot"
+    if not (boot / "performance.json").exists():
+        fastbowl("synth", "--bowler", "felton2014", "--out", out / "boot.c3d")
+        fastbowl("process", out / "boot.c3d", "--bowler", "felton2014", "--out", boot)
+    base_study = Determination("felton2014", [boot])
+    rng = np.random.default_rng(a.seed)
+    draws = []
+    for _ in range(MAX_DRAWS):
+        x_true = true_values(base_study, rng)
+        pens = []
+        for k, ic in enumerate(ics, 1):
+            write_true_bowler(base_study, x_true, ic, out / f"true_bowler_{k}.toml")
+            pens.append(true_penalty(out / f"true_bowler_{k}.toml"))
+            if pens[-1] > 0:
+                break
+        draws.append(pens)
+        if all(p == 0 for p in pens) and len(pens) == len(ics):
+            break
+    else:
+        raise SystemExit(f"no draw of {MAX_DRAWS} kept the 7.3.2 limits: {draws}")
     folders = []
-    x_true = None
-    for k, ic in enumerate(ics, 1):
-        tb = out / f"true_bowler_{k}.toml"
-        if x_true is None:
-            # bootstrap: a first synthetic trial of the built-in bowler gives a table to read
-            # the base values from (they are the bowler's, not the trial's)
-            boot = out / "boot"
-            if not (boot / "performance.json").exists():
-                fastbowl("synth", "--bowler", "felton2014", "--out", out / "boot.c3d")
-                fastbowl("process", out / "boot.c3d", "--bowler", "felton2014", "--out", boot)
-            base_study = Determination("felton2014", [boot])
-            x_true = true_values(base_study, a.seed)
-        write_true_bowler(base_study, x_true, ic, tb)
+    for k in range(1, len(ics) + 1):
         c3d = out / f"trial{k}.c3d"
-        fastbowl("synth", "--bowler", tb, "--out", c3d, "--noise-mm", a.noise_mm,
+        fastbowl("synth", "--bowler", out / f"true_bowler_{k}.toml", "--out", c3d, "--noise-mm", a.noise_mm,
                  "--force-noise-N", a.force_noise, "--seed", a.seed * 100 + k)
         folder = out / f"trial{k}"
         fastbowl("process", c3d, "--bowler", "felton2014", "--out", folder)
         folders.append(folder)
     t_data = time.perf_counter() - t_start
 
-    # the score of the true parameters on trials 1-3 (initial offsets 0, release mid-window)
+    # the score of the true parameters on trials 1-3 (initial offsets 0; release at the true
+    # bowler's release angle, inside each window)
     truth = Determination(out / "true_bowler_1.toml", folders[:3])
     x_t = truth.start()
+    rel = float(truth.bowler["release"]["shoulder_angle"])
+    b = truth.table.bounds
+    for i, p in enumerate(truth.table):
+        if p.argument == "release":
+            x_t[i] = min(max(rel, b[i, 0]), b[i, 1])
     truth_score, truth_parts = truth(x_t)
     truth_trials = truth.report(x_t)
 
@@ -172,6 +201,7 @@ def main(argv=None) -> int:
                          "evaluation_6.7": bool(doc["evaluation"] and doc["evaluation"]["score_percent"] < 6.7)},
         "penalties_incurred": doc["penalties_incurred"],
         "true_parameters_score_percent": truth_score,
+        "true_draws": draws,
         "true_parameters_trials": [{k: t[k] for k in THESIS_KEYS} for t in truth_trials],
         "parameters": {n: {"found": found[n], "true": true.get(n),
                            "error_percent": (100 * (found[n] - true[n]) / true[n]) if true.get(n) else None,

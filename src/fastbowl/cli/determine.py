@@ -17,7 +17,7 @@ DEFAULT_METHOD = "cmaes"
 DEFAULT_EVALUATIONS = 3000
 #: the evaluation trial's search (4 parameters): this share of the budget, at least the minimum
 EVALUATION_SHARE = 0.1
-EVALUATION_MIN = 200
+EVALUATION_MIN = 40
 
 
 def register(sub) -> None:
@@ -83,7 +83,11 @@ def determine(args, progress=None) -> dict:
         ekw = dict(kw)
         ekw["max_evaluations"] = evaluation_budget(args.evaluations)
         if kw.get("checkpoint"):
+            from pathlib import Path
+
             ekw["checkpoint"] = f"{kw['checkpoint']}.evaluate"
+            # killed before the evaluation began: it starts now
+            ekw["resume"] = bool(kw.get("resume")) and Path(ekw["checkpoint"]).exists()
         ev_x0 = ev.start()
         ev_start, _ = ev(ev_x0)
         er = minimize(ev, ev.free.bounds, x0=ev_x0, progress=progress, **ekw)

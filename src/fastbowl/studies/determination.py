@@ -40,7 +40,9 @@ import numpy as np
 from fastbowl.errors import InputError
 from fastbowl.model import layout as L
 from fastbowl.performance.folder import read_folder
-from fastbowl.scoring import determination_table, read_recording, score
+from fastbowl.performance.com import whole_body_com
+from fastbowl.scoring import (determination_score, determination_table, read_recording, s2_com,
+                              score, trials_score)
 from fastbowl.simulate.simulator import CONTACT_COLUMNS, IC_NAMES
 from fastbowl.studies.parameters import Parameter, ParameterTable
 
@@ -61,6 +63,14 @@ WOBBLING_GROUPS = {
     "thigh": (2, 3, 8, 9),
     "shank": (0, 1, 6, 7),
 }
+#: how the simulated COM velocity of S2 is taken: "segments" (default) as ``fastbowl process``
+#: takes the recording's, from the rigid segments' COMs with the wobbling masses at their rest
+#: positions (5.6.5; the recording cannot see the wobbling masses move), or "model" (the
+#: model's own COM, wobbling displacements included: fastbowl.scoring's S2)
+COM_DEFINITIONS = ("segments", "model")
+#: the simulation runs on this long after release, so the segments' COM velocity at release is a
+#: central difference of the output samples
+AFTER_RELEASE_S = 0.005
 #: a report's components per trial (Table 7.2 layout)
 COMPONENT_KEYS = ("S1_force_percent", "S2_com_percent", "S3_trunk_deg", "S4_ball_percent")
 
@@ -222,12 +232,61 @@ def parameter_table(trials, hand_length: float) -> ParameterTable:
     return ParameterTable(ps)
 
 
+def _load(bowler):
+    from fastbowl.bowler import load_bowler
+
+    return bowler if hasattr(bowler, "data") else load_bowler(bowler)
+
+
+def _check_com(com: str) -> str:
+    if com not in COM_DEFINITIONS:
+        raise InputError(None, "com", f"unknown COM definition {com!r} ({' or '.join(COM_DEFINITIONS)})")
+    return com
+
+
+def _simulator(bowler, folder, com, options):
+    from fastbowl.simulate.simulator import Simulator
+
+    opts = dict(options or {})
+    if com == "segments":
+        opts.setdefault("after_release_s", AFTER_RELEASE_S)
+    return Simulator(bowler, "angle", performance=folder, **opts)
+
+
+def segments_com_velocity(result, bowler_data) -> np.ndarray:
+    """The COM velocity at release (m/s) as ``fastbowl process`` measures a recording's: the
+    whole-body COM of the simulated joint centres with the wobbling masses at their rest
+    positions (fastbowl.performance.com), differentiated on the output samples (central
+    differences) and interpolated to the release."""
+    com, _ = whole_body_com(result.points, bowler_data)
+    t = np.asarray(result.time, float)
+    v = np.gradient(com, t, axis=0)
+    t_rel = float(result.release_time)
+    return np.array([np.interp(t_rel, t, v[:, c]) for c in (0, 1)])
+
+
+def _run_and_score(sim, kw, recording, com, penalty_table, observe):
+    """(score dict, result): fastbowl.scoring.score of one run, with S2 (and the combination)
+    from the segments' COM velocity when ``com == "segments"`` and the run released."""
+    res = sim.run(**kw, observe="full" if com == "segments" else observe)
+    s = score(res, recording, "determination", penalty_table=penalty_table)
+    if com == "segments" and res.release_time is not None:
+        v = segments_com_velocity(res, sim.bowler.data)
+        s["S2_model_com_percent"] = s["S2_com_percent"]
+        s["S2_com_percent"] = s2_com(v, recording.com_velocity_release)
+        s["com_velocity_release_segments_mps"] = v.tolist()
+        s["fit_percent"] = determination_score(*(s[k] for k in COMPONENT_KEYS))
+        s["score_percent"] = s["fit_percent"] + s["penalty_percent"]
+    return s, res
+
+
 def _report(s: dict, trial: int, folder: str) -> dict:
     return {"trial": trial, "folder": folder, **{k: s[k] for k in COMPONENT_KEYS},
             "score_percent": s["score_percent"], "fit_percent": s["fit_percent"],
             "penalties": {k: v for k, v in s["penalties"].items() if v != 0.0},
             "penalties_incurred": s["penalties_incurred"], "released": s["released"],
-            "release_time_s": s["release_time_s"]}
+            "release_time_s": s["release_time_s"],
+            **({"S2_model_com_percent": s["S2_model_com_percent"]} if "S2_model_com_percent" in s else {})}
 
 
 class Determination:
@@ -238,17 +297,14 @@ class Determination:
     returns (P, {"P1": ..., "P2": ...}); a failed simulation scores nan.
     """
 
-    def __init__(self, bowler, folders, *, trials=None, simulator_options=None):
-        from fastbowl.bowler import load_bowler
-        from fastbowl.simulate.simulator import Simulator
-
-        b = bowler if hasattr(bowler, "data") else load_bowler(bowler)
+    def __init__(self, bowler, folders, *, trials=None, com: str = "segments", simulator_options=None):
+        b = _load(bowler)
         self.bowler = b
         self.trials = trials if trials is not None else read_trials(folders)
         self.hand_length = float(b["segments"]["bowling_hand"]["length"])
         self.table = parameter_table(self.trials, self.hand_length)
-        opts = dict(simulator_options or {})
-        self.sims = [Simulator(b, "angle", performance=t.folder, **opts) for t in self.trials]
+        self.com = _check_com(com)
+        self.sims = [_simulator(b, t.folder, com, simulator_options) for t in self.trials]
         self.penalty_table = determination_table()
 
     def start(self) -> np.ndarray:
@@ -259,12 +315,11 @@ class Determination:
         """(score dict of fastbowl.scoring.score, result) of trial i for the values x."""
         tab = self.table if table is None else table
         kw = tab.kwargs(x, self.sims[i], i if trial_index is None else trial_index)
-        res = self.sims[i].run(**kw, observe=observe)
-        return score(res, self.trials[i].recording, "determination", penalty_table=self.penalty_table), res
+        return _run_and_score(self.sims[i], kw, self.trials[i].recording, self.com, self.penalty_table,
+                              observe)
 
     def __call__(self, x):
         comps = {}
-        total = 0.0
         for i in range(len(self.trials)):
             try:
                 s, _ = self.score_trial(x, i)
@@ -274,8 +329,7 @@ class Determination:
             if not math.isfinite(v):
                 return math.nan, {}
             comps[f"P{i + 1}"] = v
-            total += v
-        return total / len(self.trials), comps
+        return trials_score(list(comps.values())), comps
 
     def report(self, x) -> list[dict]:
         """Per trial: the Table 7.2 components, score and penalties for the values x."""
@@ -290,14 +344,12 @@ class Evaluation:
     are used). Calling it with the 4 free values returns (score, {"P4": score})."""
 
     def __init__(self, bowler, folder, table: ParameterTable, x, *, number: int = 4,
-                 simulator_options=None):
-        from fastbowl.bowler import load_bowler
-        from fastbowl.simulate.simulator import Simulator
-
-        b = bowler if hasattr(bowler, "data") else load_bowler(bowler)
+                 com: str = "segments", simulator_options=None):
+        b = _load(bowler)
         self.trial = Trial(folder)
         self.free = ParameterTable(trial_parameters(self.trial, 0, number))
-        self.sim = Simulator(b, "angle", performance=self.trial.folder, **dict(simulator_options or {}))
+        self.com = _check_com(com)
+        self.sim = _simulator(b, self.trial.folder, com, simulator_options)
         self.penalty_table = determination_table()
         kw = table.kwargs(x, self.sim, None)
         self.fixed = {k: v for k, v in kw.items() if k in ("contact", "wobbling", "ball_distance")}
@@ -308,8 +360,7 @@ class Evaluation:
     def score_x(self, x, observe: str = "summary"):
         kw = dict(self.fixed)
         kw.update(self.free.kwargs(x, self.sim, 0))
-        res = self.sim.run(**kw, observe=observe)
-        return score(res, self.trial.recording, "determination", penalty_table=self.penalty_table), res
+        return _run_and_score(self.sim, kw, self.trial.recording, self.com, self.penalty_table, observe)
 
     def __call__(self, x):
         try:
