@@ -167,7 +167,7 @@ def test_missing_folder(folders, tmp_path, capsys):
 def test_malformed_folder(folders, tmp_path, capsys):
     bad = _copy(folders[1], tmp_path / "bad")
     (bad / "performance.json").write_text("{not json")
-    _fails(folders, tmp_path, capsys, [folders[0], bad], ["bad", "performance.json"])
+    _fails(folders, tmp_path, capsys, [folders[0], bad], ["bad", "malformed"])
 
 
 def test_trials_from_different_bowlers(folders, tmp_path, capsys):

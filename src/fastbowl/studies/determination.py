@@ -84,7 +84,12 @@ class Trial:
         p = Path(folder)
         if not p.is_dir():
             raise InputError(self.folder, None, "no such performance folder")
-        d = read_folder(p)
+        try:
+            d = read_folder(p)
+        except InputError:
+            raise
+        except (ValueError, KeyError, OSError) as exc:  # e.g. a performance.json that is not JSON
+            raise InputError(self.folder, None, f"malformed performance folder: {type(exc).__name__}: {exc}") from None
         self.performance = d["performance"]
         src = str(p / "performance.json")
         perf = self.performance
