@@ -69,7 +69,7 @@ def stick_figures(run, path: Path, frames: int = 6) -> None:
     mt = np.asarray(run["markers"]["time"])
     rec = _marker_points(run["markers"])
     sim = res.points
-    fig, axes = plt.subplots(2, frames, figsize=(2.0 * frames, 6.0), sharey=True)
+    fig, axes = plt.subplots(2, frames, figsize=(2.0 * frames, 6.8), sharey=True)
     for k, t in enumerate(times):
         i_rec = int(np.argmin(np.abs(mt - t)))
         i_sim = int(np.argmin(np.abs(np.asarray(res.time) - t)))
@@ -77,7 +77,7 @@ def stick_figures(run, path: Path, frames: int = 6) -> None:
             _draw(ax, pts, i, colour)
             cx = pts["hip_centre"][i, 0] if "hip_centre" in pts else 0.0
             ax.set_xlim(cx - 1.0, cx + 1.0)
-            ax.set_ylim(-0.1, 2.3)
+            ax.set_ylim(-0.1, 2.7)
             ax.axhline(0.0, color="0.6", lw=0.8)
             ax.set_aspect("equal")
             ax.set_xticks([])

@@ -258,16 +258,16 @@ def _simulator(bowler, folder, com, options):
     return Simulator(bowler, "angle", performance=folder, **opts)
 
 
-def segments_com_velocity(result, bowler_data) -> np.ndarray:
-    """The COM velocity at release (m/s) as ``fastbowl process`` measures a recording's: the
-    whole-body COM of the simulated joint centres with the wobbling masses at their rest
-    positions (fastbowl.performance.com), differentiated on the output samples (central
-    differences) and interpolated to the release."""
+def segments_com_velocity(result, bowler_data, at: float | None = None) -> np.ndarray:
+    """The COM velocity (m/s) at time ``at`` (default the release) as ``fastbowl process``
+    measures a recording's: the whole-body COM of the simulated joint centres with the wobbling
+    masses at their rest positions (fastbowl.performance.com), differentiated on the output
+    samples (central differences, second order at the ends) and interpolated linearly."""
     com, _ = whole_body_com(result.points, bowler_data)
     t = np.asarray(result.time, float)
-    v = np.gradient(com, t, axis=0)
-    t_rel = float(result.release_time)
-    return np.array([np.interp(t_rel, t, v[:, c]) for c in (0, 1)])
+    v = np.gradient(com, t, axis=0, edge_order=2)
+    t_at = float(result.release_time if at is None else at)
+    return np.array([np.interp(t_at, t, v[:, c]) for c in (0, 1)])
 
 
 def _run_and_score(sim, kw, recording, com, penalty_table, observe):
