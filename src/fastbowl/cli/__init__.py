@@ -26,6 +26,8 @@ COMMAND_MODULES = (
     "fourier",
     "synth",
     "history",
+    "study",
+    "report",
     "determine",
 )
 
