@@ -240,7 +240,13 @@ def parameter_table(trials, hand_length: float) -> ParameterTable:
 def _load(bowler):
     from fastbowl.bowler import load_bowler
 
-    return bowler if hasattr(bowler, "data") else load_bowler(bowler)
+    b = bowler if hasattr(bowler, "data") else load_bowler(bowler)
+    rule = b.get("release", {}).get("rule", "shoulder_angle")
+    if rule != "shoulder_angle":
+        # the release parameter of 7.2.2.2 is a shoulder angle inside the recorded window
+        raise InputError(str(b.path), "release.rule", f"determination releases at a shoulder angle "
+                         f"(section 7.2.2.2); this bowler's rule is {rule!r}")
+    return b
 
 
 def _check_com(com: str) -> str:
