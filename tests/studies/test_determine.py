@@ -211,3 +211,40 @@ def test_segments_com_velocity_at_contact_is_the_models(folders):
     assert np.allclose(v0, res.summary["com_velocity_ffc_mps"], atol=0.05), v0
     v_rel = segments_com_velocity(res, sim.bowler.data)
     assert np.hypot(*(v_rel - np.asarray(res.summary["com_velocity_release_mps"]))) > 0.1
+
+
+def test_parameter_table_of_section_7_2(folders):
+    """22 common + 4 per trial; the printed bounds; thigh and shank shared by both legs; the
+    recording-based windows computed by hand from markers.csv / angles.csv."""
+    import numpy as np
+
+    from fastbowl.performance.folder import read_folder
+    from fastbowl.studies.determination import parameter_table, read_trials
+
+    trials = read_trials(folders[:2])
+    tab = parameter_table(trials, 0.196)
+    assert len(tab) == 22 + 2 * 4
+    b = tab.bounds_dict()
+    assert b["front_mtp_vertical_stiffness"] == [0.0, 1.0e5]
+    assert b["front_heel_horizontal_damping"] == [0.0, 1.0]
+    assert b["wobbling_trunk_damping"] == [0.0, 3000.0]
+    thigh = {p.name: p for p in tab}["wobbling_thigh_stiffness"]
+    assert sorted(thigh.indices) == [(2, 0), (3, 0), (8, 0), (9, 0)]
+    lows, highs, dmin = [], [], []
+    for f in folders[:2]:
+        m = read_folder(f)["markers"]
+        t_rel = json.loads((f / "performance.json").read_text())["instants"]["release_time_s"]
+        t, y = np.asarray(m["time"]), np.asarray(m["front_toe_y"])
+        on = (t >= 0) & (t <= t_rel)
+        lows.append(y[on].min())
+        highs.append(np.interp(-0.01, t, y))
+        dmin.append(np.hypot(np.asarray(m["ball_x"]) - m["bowling_wrist_x"],
+                             np.asarray(m["ball_y"]) - m["bowling_wrist_y"])[on].min())
+    assert b["front_toe_natural_length"] == pytest.approx([max(lows), min(highs)], abs=1e-12)
+    assert b["ball_distance_from_wrist"] == pytest.approx([min(dmin), 0.196], abs=1e-12)
+    perf = json.loads((folders[0] / "performance.json").read_text())
+    a = read_folder(folders[0])["angles"]
+    win = [np.interp(perf["instants"][k], a["time"], a["bowling_shoulder"])
+           for k in ("release_window_start_time_s", "release_time_s")]
+    assert b["trial1_release_shoulder_angle"] == pytest.approx(win, abs=1e-12)
+    assert b["trial2_com_vy_offset"] == [-0.1, 0.1] and b["trial2_trunk_angular_velocity_offset"] == [-1.0, 1.0]

@@ -58,11 +58,9 @@ FOOT_BOUNDS = {"vertical_stiffness": (0.0, 1.0e5, "N/m"), "vertical_damping": (0
 WOBBLING_BOUNDS = {"stiffness": (0.0, 5000.0, "N/m^3"), "damping": (0.0, 3000.0, "N s/m")}
 FRONT_POINTS = ("toe", "mtp", "heel")
 #: the wobbling parameters: name -> the spring rows (model.layout.SPRINGS) that take the value
-WOBBLING_GROUPS = {
-    "trunk": (4, 5),
-    "thigh": (2, 3, 8, 9),
-    "shank": (0, 1, 6, 7),
-}
+#: (proximal and distal spring of the element; thigh and shank: both legs, 7.2.2.6)
+WOBBLING_GROUPS = {g: tuple(r for r, (_, _, seg) in enumerate(L.SPRINGS) if seg.split("_")[-1] == g)
+                   for g in ("trunk", "thigh", "shank")}
 #: how the simulated COM velocity of S2 is taken: "segments" (default) as ``fastbowl process``
 #: takes the recording's, from the rigid segments' COMs with the wobbling masses at their rest
 #: positions (5.6.5; the recording cannot see the wobbling masses move), or "model" (the
