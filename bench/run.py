@@ -13,7 +13,20 @@ minus its integration (initial state, parameter set-up, the compiled summary obs
 penalty quantities). sims_per_s_all_cores / sims_per_s_all_cores_torque: angle- / torque-mode
 runs per second of prepared simulators, one process per core (each builds its Simulator once).
 Both wall and process-CPU medians are printed: on a shared machine the CPU figure is the
-steadier one.
+steadier one; ``load_1min`` gives the 1-minute load average at the start of each figure.
+
+    python bench/run.py --fresh-jit
+
+also measures the first ``fastbowl simulate`` (torque, the CLI's default) after a fresh install:
+every ``*.nbi``/``*.nbc`` under src/fastbowl and the kernel stamp deleted first (wall and the
+child's user + system CPU), before the other figures (which then compile what they use).
+
+    python bench/run.py --baseline PATH [--fresh-jit]
+
+runs the same measurements on the tree at PATH (a worktree of the commit to compare with, e.g.
+``git worktree add --detach ../base COMMIT``; its src/ goes first on PYTHONPATH, the
+interpreter and this script are this tree's), this tree first, then that one, back to back in
+child processes, and prints {"this": ..., "baseline": ..., "ratio": this / baseline}.
 """
 
 from __future__ import annotations
@@ -23,8 +36,14 @@ import json
 import multiprocessing as mp
 import os
 import platform
+import resource
+import shutil
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -96,17 +115,56 @@ def _sim_ms(mode: str, runs: int, t_max: float | None, bowler=None):
 
 
 def _overhead_ms(mode: str, runs: int):
-    """Median of run(observe="summary") wall minus its integration wall, ms."""
+    """Medians of run(observe="summary") minus its integration, ms: (wall - integration wall,
+    thread CPU of run() - thread CPU of integrate() alone on the same prepared arrays)."""
+    from fastbowl.simulate import integrator as I
     from fastbowl.simulate.simulator import Simulator
 
     sim = Simulator("felton2014", mode)
     sim.run()
-    over = []
+    over, run_cpu, int_cpu = [], [], []
+    y0 = sim.initial_state()
+    obs = sim.observer
     for _ in range(runs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         r = sim.run()
+        run_cpu.append(time.thread_time() - c0)
         over.append((time.perf_counter() - t0 - r.summary["wall_time_s"]) * 1e3)
-    return statistics.median(over)
+        c0 = time.thread_time()
+        I.integrate(obs.ft, sim.config, sim.work, sim.tableau, y0, sim.settings, sim.outputs,
+                    sim.scratch, obs.muscles)
+        int_cpu.append(time.thread_time() - c0)
+    return (statistics.median(over),
+            (statistics.median(run_cpu) - statistics.median(int_cpu)) * 1e3)
+
+
+def _clear_caches(src: Path) -> int:
+    n = 0
+    for pat in ("*.nbi", "*.nbc"):
+        for f in (src / "fastbowl").rglob(pat):
+            f.unlink()
+            n += 1
+    (src / "fastbowl" / "simulate" / "__pycache__" / "fastbowl-kernel.stamp").unlink(
+        missing_ok=True)
+    return n
+
+
+def _fresh_jit(src: Path):
+    """First ``fastbowl simulate`` (torque) with every numba cache of the tree deleted:
+    (wall s, child user + system CPU s, cache files deleted)."""
+    n = _clear_caches(src)
+    out = Path(tempfile.mkdtemp(prefix="fastbowl-bench-"))
+    env = dict(os.environ, PYTHONPATH=str(src))
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "import sys; from fastbowl.cli import main; "
+                    "sys.exit(main())", "simulate", "--out", str(out / "run")],
+                   check=True, env=env, stdout=subprocess.DEVNULL)
+    wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    shutil.rmtree(out, ignore_errors=True)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    return wall, cpu, n
 
 
 _SIM = {}
@@ -131,20 +189,40 @@ def _throughput(n: int, mode: str) -> float:
         return n / (time.perf_counter() - t0)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--runs", type=int, default=20)
-    args = ap.parse_args()
+def _load() -> float:
+    return round(os.getloadavg()[0], 2)
+
+
+def measure(runs: int, fresh_jit: bool) -> dict:
+    import fastbowl
+
+    src = Path(fastbowl.__file__).resolve().parent.parent
+    load = {}
+    out = {}
+    if fresh_jit:
+        load["fresh_jit"] = _load()
+        wall, cpu, n = _fresh_jit(src)
+        out["fresh_install_first_simulate_s"] = round(wall, 2)
+        out["fresh_install_first_simulate_cpu_s"] = round(cpu, 2)
+        out["fresh_install_cache_files_deleted"] = n
+    load["first_simulation"] = _load()
     t0 = time.perf_counter()
     from fastbowl.simulate import simulate
 
     simulate("felton2014", "angle", observe=False)
     first = time.perf_counter() - t0
+    load["rhs"] = _load()
     rhs = _rhs_us(2000, 15)
-    a_wall, a_cpu, a_rhs, a_rel, a_t = _sim_ms("angle", args.runs, None)
-    t_wall, t_cpu, t_rhs, t_rel, t_t = _sim_ms("torque", args.runs, None)
-    s_wall, s_cpu, s_rhs, _, _ = _sim_ms("torque", max(5, args.runs // 4), None, _spring_bowler())
-    out = {
+    load["simulate"] = _load()
+    a_wall, a_cpu, a_rhs, a_rel, a_t = _sim_ms("angle", runs, None)
+    t_wall, t_cpu, t_rhs, t_rel, t_t = _sim_ms("torque", runs, None)
+    s_wall, s_cpu, s_rhs, _, _ = _sim_ms("torque", max(5, runs // 4), None, _spring_bowler())
+    load["run_overhead"] = _load()
+    o_wall, o_cpu = _overhead_ms("torque", runs)
+    oa_wall, oa_cpu = _overhead_ms("angle", runs)
+    load["throughput"] = _load()
+    n_par = 8 * (os.cpu_count() or 1)
+    out.update({
         "rhs_us": round(rhs["torque"][0], 2),
         "rhs_us_cpu": round(rhs["torque"][1], 2),
         "rhs_angle_mode_us": round(rhs["angle"][0], 2),
@@ -162,18 +240,64 @@ def main() -> None:
         "simulate_torque_spring_mtp_rhs_evaluations": s_rhs,
         "simulated_duration_angle_s": a_t,
         "simulated_duration_torque_s": t_t,
-        "run_overhead_ms": round(_overhead_ms("torque", args.runs), 3),
-        "run_overhead_angle_ms": round(_overhead_ms("angle", args.runs), 3),
-        "sims_per_s_all_cores": round(_throughput(8 * (os.cpu_count() or 1), "angle"), 2),
-        "sims_per_s_all_cores_torque": round(_throughput(8 * (os.cpu_count() or 1), "torque"), 2),
+        "run_overhead_ms": round(o_wall, 3),
+        "run_overhead_ms_cpu": round(o_cpu, 3),
+        "run_overhead_angle_ms": round(oa_wall, 3),
+        "run_overhead_angle_ms_cpu": round(oa_cpu, 3),
+        "sims_per_s_all_cores": round(_throughput(n_par, "angle"), 2),
+        "sims_per_s_all_cores_torque": round(_throughput(n_par, "torque"), 2),
         "first_simulation_s_incl_import_and_jit_load": round(first, 2),
-        "runs": args.runs,
+        "runs": runs,
         "cpu_count": os.cpu_count(),
+        "load_1min": load,
         "load_average_1min": os.getloadavg()[0],
         "machine": platform.machine(),
         "python": platform.python_version(),
-    }
-    print(json.dumps(out, indent=2))
+        "source": str(src),
+    })
+    return out
+
+
+def _child(tree: Path, args) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(tree / "src"))
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--runs", str(args.runs), "--child"]
+    if args.fresh_jit:
+        cmd.append("--fresh-jit")
+    r = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True)
+    return json.loads(r.stdout)
+
+
+def _commit(tree: Path) -> str:
+    r = subprocess.run(["git", "-C", str(tree), "rev-parse", "--short", "HEAD"],
+                       capture_output=True, text=True)
+    dirty = subprocess.run(["git", "-C", str(tree), "status", "--porcelain", "--untracked-files=no"],
+                           capture_output=True, text=True).stdout.strip()
+    return r.stdout.strip() + ("+changes" if dirty else "")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--runs", type=int, default=20)
+    ap.add_argument("--fresh-jit", action="store_true",
+                    help="also time the first `fastbowl simulate` with every numba cache deleted")
+    ap.add_argument("--baseline", type=Path, default=None,
+                    help="a tree (worktree of another commit) to measure back to back with this one")
+    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.baseline is None:
+        print(json.dumps(measure(args.runs, args.fresh_jit), indent=2))
+        return
+    here = Path(__file__).resolve().parent.parent
+    base = args.baseline.resolve()
+    if not (base / "src" / "fastbowl").is_dir():
+        sys.exit(f"--baseline {base}: no src/fastbowl there")
+    this = _child(here, args)
+    before = _child(base, args)
+    ratio = {k: round(this[k] / before[k], 3) for k in this
+             if isinstance(this[k], float) and isinstance(before.get(k), float) and before[k]}
+    print(json.dumps({"this": this, "this_commit": _commit(here), "baseline": before,
+                      "baseline_commit": _commit(base), "ratio": ratio}, indent=2))
 
 
 if __name__ == "__main__":

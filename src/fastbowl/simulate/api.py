@@ -121,10 +121,10 @@ def initial_state(model: Model, sim: I.SimConfig, w, obs=None, offsets=None) -> 
     if sim.muscles_on:
         from fastbowl.muscles.model import initial_cc_angles
 
-        # the right-hand side leaves the anatomical angles and rates at the state in w.ang,
-        # w.angvel (its torque generators read them; the CC angles, still 0 here, do not enter
-        # them): the integration's compiled code, no separate kernel to compile
-        _evaluate(obs, w, 0.0, y, np.full(6, np.nan), True)
+        # com_velocity's right-hand side left the anatomical angles and rates at the state in
+        # w.ang, w.angvel (its torque generators read them; the CC angles, still 0 here, do not
+        # enter them, nor do the root speeds u1, u2 set since): the integration's compiled code,
+        # no separate kernel to compile
         c0 = 2 * nf + I.N_IMPULSE
         y[c0:c0 + 12] = initial_cc_angles(w.ang.copy(), w.angvel.copy(), sim.gen, sim.act)
     return y

@@ -80,6 +80,9 @@ class Settings(NamedTuple):
     hmax: float            # s: largest step (the step of a fixed-step method)
     max_steps: int
     after_release: float   # s of free ball flight simulated after release
+    beta: float = 0.0      # step-size control: exponent of the previous accepted error (PI
+                           # control, Hairer & Wanner's "stabilized" controller); 0 = the
+                           # elementary controller h * 0.9 err^(-1/(p+1))
 
 
 class Outputs(NamedTuple):
@@ -472,6 +475,10 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
         n_out += 1
     g_prev = release_g(kd, sim, w, t, y, x0, ball_on) if sim.release_on else -1.0
     h = min(st.h0, hmax)
+    beta = st.beta
+    expo1 = 1.0 / (tab.order + 1) - 0.75 * beta
+    en_old = 1e-4
+    rejected = False
     while True:
         if t >= t_stop - 1e-14:
             break
@@ -499,8 +506,18 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
             if en > 1.0:
                 n_rej += 1
                 h = h * max(0.2, 0.9 * en ** (-1.0 / (tab.order + 1)))
+                rejected = True
                 continue
-            fac = 5.0 if en == 0.0 else min(5.0, max(0.2, 0.9 * en ** (-1.0 / (tab.order + 1))))
+            if beta > 0.0:
+                # PI control: damp the growth by the previous accepted error; no growth right
+                # after a rejection (Hairer, Norsett & Wanner I, II.4 / Hairer & Wanner IV.2)
+                fac = min(5.0, max(0.2, 0.9 * max(en, 1e-10) ** (-expo1) * en_old ** beta))
+                if rejected:
+                    fac = min(fac, 1.0)
+                en_old = max(en, 1e-4)
+                rejected = False
+            else:
+                fac = 5.0 if en == 0.0 else min(5.0, max(0.2, 0.9 * en ** (-1.0 / (tab.order + 1))))
         else:
             if not finite or not ok:
                 status = DIVERGED_NONFINITE if not finite else DIVERGED_SOLVE

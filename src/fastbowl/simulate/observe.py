@@ -17,7 +17,7 @@ from fastbowl.bowler import JOINTS
 from fastbowl.model import layout as L
 from fastbowl.muscles.layout import ANGLES as MUSCLE_ANGLE_ORDER
 from fastbowl.simulate import integrator as I
-from fastbowl.simulate.kernel import NQ, TRUNK, anatomical_angles
+from fastbowl.simulate.kernel import NQ, TRUNK, anatomical_angles, free_system
 
 #: public points whose position and velocity the summary observation keeps (+ "com")
 SUMMARY_POINTS = ("front_ankle", "ball", "bowling_wrist")
@@ -28,19 +28,23 @@ SUMMARY_SERIES = ("time", "q", "u", "grf", "points", "velocities", "joint_angles
 
 
 @njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
-def sample_states(kd, sim, w, times, ys, x0s, balls, dydt, muscles, pts, out_q, out_u, out_grf,
-                  out_pos, out_vel, out_com, out_ang):
+def sample_states(kd, sim, w, times, ys, x0s, balls, pts, out_q, out_u, out_grf, out_pos, out_vel,
+                  out_com, out_ang):
     """Evaluate each output sample i: full q, u [n, NQ]; ground reaction per contact point
     [n, 6, 2]; positions and velocities of points pts [n, len(pts), 2]; COM position and
-    velocity [n, 4]; anatomical angles [n, 13] (muscles.layout.ANGLES order, unreduced)."""
+    velocity [n, 4]; anatomical angles [n, 13] (muscles.layout.ANGLES order, unreduced).
+
+    Each sample needs the kinematics and the contact forces only: the state is set and
+    free_system evaluated (as the right-hand side does, so every figure equals the right-hand
+    side's), without the torque generators and the mass-matrix solve (~60 % of a torque-mode
+    right-hand side)."""
     nb = kd.body_i.shape[0]
     mtot = 0.0
     for b in range(nb):
         mtot += kd.body_f[b, 0]
     for i in range(times.shape[0]):
-        rhs_ok = I.rhs(kd, sim, w, times[i], ys[i], x0s[i], balls[i], dydt, 0.0, muscles)
-        if not rhs_ok:
-            pass  # the state is still observed: the kinematics do not need the solve
+        I.set_state(kd, sim, w, times[i], ys[i])
+        free_system(kd, w, x0s[i], balls[i], sim.contact_on)
         anatomical_angles(w)
         for c in range(w.q.shape[0]):
             out_q[i, c] = w.q[c]
@@ -83,8 +87,7 @@ def state_kinematics(obs, sim, w, times, ys):
     pos = np.zeros((k, _PTS.size, 2))
     vel = np.zeros((k, _PTS.size, 2))
     com = np.zeros((k, 4))
-    sample_states(obs.ft, sim, w, times, ys, np.full((k, 6), np.nan), np.ones(k, np.bool_),
-                  obs.dydt, obs.muscles, _PTS, q, np.zeros((k, NQ)), np.zeros((k, 6, 2)), pos,
+    sample_states(obs.ft, sim, w, times, ys, np.full((k, 6), np.nan), np.ones(k, np.bool_), _PTS, q, np.zeros((k, NQ)), np.zeros((k, 6, 2)), pos,
                   vel, com, np.zeros((k, 13)))
     ib = SUMMARY_POINTS.index("ball")
     return com, pos[:, ib], vel[:, ib]
@@ -105,8 +108,8 @@ def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
     com = np.zeros((n, 4))
     ang = np.zeros((n, 13))
     if n:
-        sample_states(obs.ft, sim, w, np.ascontiguousarray(times), ys, x0s, balls,
-                      obs.dydt, obs.muscles, _PTS, q, u, grf_pts, pos, vel, com, ang)
+        sample_states(obs.ft, sim, w, np.ascontiguousarray(times), ys, x0s, balls, _PTS, q, u,
+                      grf_pts, pos, vel, com, ang)
     grf = {f"{foot}_{pt}": grf_pts[:, k] for k, (_, foot, pt) in enumerate(L.CONTACTS)}
     grf["front_total"] = grf["front_toe"] + grf["front_mtp"] + grf["front_heel"]
     grf["back_total"] = grf["back_toe"] + grf["back_mtp"] + grf["back_heel"]
