@@ -390,7 +390,7 @@ def _activations(sim, times):
             for i, a in enumerate(ACTIONS)}
 
 
-def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs):
+def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs, compiled_kinematics=False):
     kd = model.kd
     nf = sim.free.shape[0]
     mass = kd.body_mass
@@ -404,7 +404,8 @@ def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs):
     from fastbowl.simulate.observe import state_kinematics
 
     ok = bool(np.all(np.isfinite(y_end)))
-    com, p_ball, v_ball = state_kinematics(obs, sim, w, [0.0, t_end], [y0, y_end if ok else y0])
+    com, p_ball, v_ball = state_kinematics(obs, sim, w, [0.0, t_end], [y0, y_end if ok else y0],
+                                           compiled_kinematics)
     v_ffc = com[0, 2:4]
     if ok:
         v_end, p_ball, v_ball = com[1, 2:4], p_ball[1], v_ball[1]

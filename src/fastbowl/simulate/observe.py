@@ -77,19 +77,51 @@ def sample_states(kd, sim, w, times, ys, x0s, balls, pts, out_q, out_u, out_grf,
             out_ang[i, k] = w.ang[k]
 
 
-def state_kinematics(obs, sim, w, times, ys):
+def state_kinematics(obs, sim, w, times, ys, compiled: bool = True):
     """COM [k, 4] (x, y, vx, vy) and ball position and velocity [k, 2] at k states (hand-ball
-    springs on, no contact history): what the summary reads at FFC and at release."""
+    springs on, no contact history): what the summary reads at FFC and at release.
+
+    ``compiled``: through sample_states (one compiled call; the summary observation compiles it
+    anyway), else one right-hand side per state (the integration's compiled code) and the COM
+    summed here in sample_states' order, so both give the same bits; the full observation uses
+    the latter and so compiles no sample_states (~2 s of a first ``fastbowl simulate``)."""
     times = np.ascontiguousarray(times, dtype=float)
     ys = np.ascontiguousarray(np.array(ys, dtype=float))
     k = times.size
+    ib = SUMMARY_POINTS.index("ball")
+    if not compiled:
+        from fastbowl.simulate.api import _evaluate
+
+        kd = obs.ft
+        masses = kd.body_f[:, 0].tolist()
+        bpts = kd.body_i[:, 0].tolist()
+        mtot = 0.0
+        for m in masses:
+            mtot += m
+        com = np.zeros((k, 4))
+        pos = np.zeros((k, 2))
+        vel = np.zeros((k, 2))
+        x0 = np.full(6, np.nan)
+        for i in range(k):
+            _evaluate(obs, w, times[i], ys[i], x0, True)
+            wp = w.pos.tolist()
+            wv = w.vel.tolist()
+            cx = cy = vx = vy = 0.0
+            for m, p in zip(masses, bpts):
+                cx += m * wp[p][0]
+                cy += m * wp[p][1]
+                vx += m * wv[p][0]
+                vy += m * wv[p][1]
+            com[i] = (cx / mtot, cy / mtot, vx / mtot, vy / mtot)
+            pos[i] = w.pos[_PTS[ib]]
+            vel[i] = w.vel[_PTS[ib]]
+        return com, pos, vel
     q = np.zeros((k, NQ))
     pos = np.zeros((k, _PTS.size, 2))
     vel = np.zeros((k, _PTS.size, 2))
     com = np.zeros((k, 4))
     sample_states(obs.ft, sim, w, times, ys, np.full((k, 6), np.nan), np.ones(k, np.bool_), _PTS, q, np.zeros((k, NQ)), np.zeros((k, 6, 2)), pos,
                   vel, com, np.zeros((k, 13)))
-    ib = SUMMARY_POINTS.index("ball")
     return com, pos[:, ib], vel[:, ib]
 
 
@@ -123,7 +155,8 @@ def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
         angles[name] = a % (2 * math.pi) if name in _WRAPPED else a
     angles = {j: angles[j] for j in JOINTS}
     angles["trunk"] = q[:, TRUNK].copy()
-    summary = _summary(model, sim, w, info, times, ys, y0, velocities, grf, mode, obs)
+    summary = _summary(model, sim, w, info, times, ys, y0, velocities, grf, mode, obs,
+                       compiled_kinematics=True)
     res = SimulationResult(
         time=times, q=q, u=u, points=points, velocities=velocities, grf=grf,
         joint_angles=angles, joint_torques={}, energy={}, angular_momentum=np.zeros(0),
