@@ -62,6 +62,26 @@ def test_summary_observation_equals_full(prepared):
         np.testing.assert_allclose(s.joint_angles[k], full.joint_angles[k], rtol=0, atol=1e-12)
 
 
+def test_summary_observation_equals_full_with_run_arrays(prepared):
+    """The summary observation samples on its own kinematics tables (observe.kinematics_tables):
+    with a run's contact, wobbling and ball-distance arrays, and in the next run with the
+    bowler's values, it equals the full observation (the contact forces read the run's contact
+    parameters)."""
+    mode, sim = prepared
+    kd = sim.model.kd
+    kw = dict(contact=kd.contact_par * 1.1, ball_distance=0.16,
+              wobbling=np.stack([kd.spring_k * 1.2, kd.spring_c * 0.9], axis=1))
+    for args in (kw, {}):
+        s = sim.run(observe="summary", **args)
+        full = sim.run(observe="full", **args)
+        _same_summary(full.summary, s.summary)
+        for k in s.grf:
+            assert np.array_equal(s.grf[k], full.grf[k]), k
+        for k in s.points:
+            assert np.array_equal(s.points[k], full.points[k]), k
+            assert np.array_equal(s.velocities[k], full.velocities[k]), k
+
+
 def _changes(sim, mode):
     kd = sim.model.kd
     kw = dict(trunk_shift=np.full((len(L.FUNCS), 2), 0.01), contact=kd.contact_par * 1.1,

@@ -17,7 +17,7 @@ from fastbowl.bowler import JOINTS
 from fastbowl.model import layout as L
 from fastbowl.muscles.layout import ANGLES as MUSCLE_ANGLE_ORDER
 from fastbowl.simulate import integrator as I
-from fastbowl.simulate.kernel import NQ, TRUNK, anatomical_angles, free_system
+from fastbowl.simulate.kernel import NQ, TRUNK, anatomical_angles, free_system, free_tables
 
 #: public points whose position and velocity the summary observation keeps (+ "com")
 SUMMARY_POINTS = ("front_ankle", "ball", "bowling_wrist")
@@ -25,6 +25,26 @@ _PTS = np.array([dict(L.PUBLIC_POINTS)[p] for p in SUMMARY_POINTS], np.int64)
 #: joints whose anatomical angle is reduced to [0, 2 pi) (they follow a trunk function)
 _WRAPPED = ("front_hip", "back_hip", "front_shoulder", "bowling_shoulder")
 SUMMARY_SERIES = ("time", "q", "u", "grf", "points", "velocities", "joint_angles")
+
+
+def kinematics_tables(obs):
+    """Free-path tables for sampling kinematics (built once per observer, obs._ft_kin): only
+    the coordinates free in every mode (q1, q2, the trunk angle, the wobbling masses and the
+    ball: model.layout.N_ALWAYS_FREE) are free columns, every joint is marked driven.
+
+    free_system computes the angles, positions, velocities and contact forces from the full
+    q, u (set_state with the run's own SimConfig fills them and the driven joints), in the
+    same operations whichever coordinates its tables call free; the tables only decide which
+    Jacobian columns it propagates and assembles (M_r, F_r, the bias accelerations, which the
+    observation does not read). Without the joints' columns that work shrinks to the trunk's
+    and the masses'. The run's contact, spring and grip parameters are written into these
+    tables as into the run's own (Simulator._set_parameters)."""
+    ft = getattr(obs, "_ft_kin", None)
+    if ft is None:
+        kd = obs.kd
+        ft = free_tables(kd, np.arange(L.N_ALWAYS_FREE), np.arange(L.N_ALWAYS_FREE, NQ))
+        obs._ft_kin = ft
+    return ft
 
 
 @njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
@@ -35,9 +55,10 @@ def sample_states(kd, sim, w, times, ys, x0s, balls, pts, out_q, out_u, out_grf,
     velocity [n, 4]; anatomical angles [n, 13] (muscles.layout.ANGLES order, unreduced).
 
     Each sample needs the kinematics and the contact forces only: the state is set and
-    free_system evaluated (as the right-hand side does, so every figure equals the right-hand
-    side's), without the torque generators and the mass-matrix solve (~60 % of a torque-mode
-    right-hand side)."""
+    free_system evaluated as the right-hand side does (every figure equals the right-hand
+    side's), without the torque generators and the solve; kd: kinematics_tables(obs), on which
+    free_system skips the Jacobians and M_r of the run's free coordinates (sim: the run's
+    SimConfig, which says which coordinates are free)."""
     nb = kd.body_i.shape[0]
     mtot = 0.0
     for b in range(nb):
@@ -120,7 +141,7 @@ def state_kinematics(obs, sim, w, times, ys, compiled: bool = True):
     pos = np.zeros((k, _PTS.size, 2))
     vel = np.zeros((k, _PTS.size, 2))
     com = np.zeros((k, 4))
-    sample_states(obs.ft, sim, w, times, ys, np.full((k, 6), np.nan), np.ones(k, np.bool_), _PTS, q, np.zeros((k, NQ)), np.zeros((k, 6, 2)), pos,
+    sample_states(kinematics_tables(obs), sim, w, times, ys, np.full((k, 6), np.nan), np.ones(k, np.bool_), _PTS, q, np.zeros((k, NQ)), np.zeros((k, 6, 2)), pos,
                   vel, com, np.zeros((k, 13)))
     return com, pos[:, ib], vel[:, ib]
 
@@ -140,7 +161,7 @@ def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
     com = np.zeros((n, 4))
     ang = np.zeros((n, 13))
     if n:
-        sample_states(obs.ft, sim, w, np.ascontiguousarray(times), ys, x0s, balls, _PTS, q, u,
+        sample_states(kinematics_tables(obs), sim, w, np.ascontiguousarray(times), ys, x0s, balls, _PTS, q, u,
                       grf_pts, pos, vel, com, ang)
     grf = {f"{foot}_{pt}": grf_pts[:, k] for k, (_, foot, pt) in enumerate(L.CONTACTS)}
     grf["front_total"] = grf["front_toe"] + grf["front_mtp"] + grf["front_heel"]
