@@ -27,6 +27,7 @@ COMMAND_MODULES = (
     "synth",
     "history",
     "study",
+    "report",
 )
 
 
