@@ -34,7 +34,8 @@ DRIVEN_IN_TORQUE_MODE = L.DRIVEN_IN_TORQUE_MODE
 
 _META = {"name", "description", "format_version", "bowling_arm", "front_leg", "source"}
 _SEG = {"mass", "length", "com", "inertia", "source", "stand_in", "reasoning"}
-_FOOT = _SEG | {"mtp_heel", "triangle_angle", "com_along_heel", "com_normal"}
+_FOOT_NUMBERS = {"mass", "length", "inertia", "mtp_heel", "triangle_angle", "com_along_heel", "com_normal"}
+_FOOT = _SEG | _FOOT_NUMBERS | {"thesis_value"}
 _WOB = {"mass", "com", "inertia", "stiffness", "damping", "source", "length", "stand_in", "reasoning"}
 _CONTACT = {"natural_length", "vertical_stiffness", "vertical_damping", "horizontal_stiffness",
             "horizontal_damping", "source", "stand_in", "reasoning", "thesis_value"}
@@ -116,6 +117,12 @@ def validate(data: dict, src: str) -> None:
             for k in ("mtp_heel", "triangle_angle", "com_along_heel"):
                 number(t, k, src, w, positive=True)
             number(t, "com_normal", src, w)
+            # optional printed values of keys the file reads otherwise (with the table's reasoning)
+            if "thesis_value" in t:
+                tv = table(t, "thesis_value", src, w)
+                unknown_keys(tv, _FOOT_NUMBERS, src, f"{w}.thesis_value")
+                for k in tv:
+                    number(tv, k, src, f"{w}.thesis_value")
         else:
             com = number(t, "com", src, w, nonneg=True)
             if com > length:
