@@ -6,7 +6,8 @@ at the matched trial's initial state, each in its own compiled loop, printed as 
 set_state: free q, u into the full vectors, the trunk functions and the driven joints;
 muscle_torques: anatomical angles, the 12 CC solves, the bowling-shoulder extensor and the
 passive torques; free_system: kinematics, contact/spring/grip forces, M_r and F_r;
-solve: the envelope Cholesky solve (free_system_and_solve minus free_system); rhs: the whole right-hand side (integrator.rhs).
+solve: the envelope Cholesky solve (free_system_and_solve minus free_system); rhs: the whole
+right-hand side (integrator.rhs).
 """
 
 from __future__ import annotations

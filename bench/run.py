@@ -270,8 +270,8 @@ def _child(tree: Path, args) -> dict:
 def _commit(tree: Path) -> str:
     r = subprocess.run(["git", "-C", str(tree), "rev-parse", "--short", "HEAD"],
                        capture_output=True, text=True)
-    dirty = subprocess.run(["git", "-C", str(tree), "status", "--porcelain", "--untracked-files=no"],
-                           capture_output=True, text=True).stdout.strip()
+    dirty = subprocess.run(["git", "-C", str(tree), "status", "--porcelain",
+                            "--untracked-files=no"], capture_output=True, text=True).stdout.strip()
     return r.stdout.strip() + ("+changes" if dirty else "")
 
 
@@ -282,7 +282,8 @@ def main() -> None:
     ap.add_argument("--fresh-jit", action="store_true",
                     help="also time the first `fastbowl simulate` with every numba cache deleted")
     ap.add_argument("--baseline", type=Path, default=None,
-                    help="a tree (worktree of another commit) to measure back to back with this one")
+                    help="a tree (worktree of another commit) to measure back to back with "
+                         "this one")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.baseline is None:

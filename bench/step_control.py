@@ -51,7 +51,8 @@ def main() -> None:
         v, n, st, rej = _figures(sim.run())
         e = np.abs(v - r_ref)
         pi.append({"beta": beta, "rhs": n, "steps": st, "rejected": rej,
-                   "ball_speed_error_mps": float(e[0]), "impulse_error_Ns": [float(e[1]), float(e[2])],
+                   "ball_speed_error_mps": float(e[0]),
+                   "impulse_error_Ns": [float(e[1]), float(e[2])],
                    "release_time_error_s": float(e[3])})
     out["pi_control"] = pi
     sim.settings = sim.settings._replace(beta=0.0)

@@ -56,9 +56,9 @@ def sample_states(kd, sim, w, times, ys, x0s, balls, pts, out_q, out_u, out_grf,
 
     Each sample needs the kinematics and the contact forces only: the state is set and
     free_system evaluated as the right-hand side does (every figure equals the right-hand
-    side's), without the torque generators and the solve; kd: kinematics_tables(obs), on which
-    free_system skips the Jacobians and M_r of the run's free coordinates (sim: the run's
-    SimConfig, which says which coordinates are free)."""
+    side's), without the torque generators and the solve. kd: kinematics_tables(obs), on which
+    free_system propagates no Jacobian columns of the joints; sim: the run's SimConfig (which
+    coordinates are free and driven)."""
     nb = kd.body_i.shape[0]
     mtot = 0.0
     for b in range(nb):
@@ -141,7 +141,8 @@ def state_kinematics(obs, sim, w, times, ys, compiled: bool = True):
     pos = np.zeros((k, _PTS.size, 2))
     vel = np.zeros((k, _PTS.size, 2))
     com = np.zeros((k, 4))
-    sample_states(kinematics_tables(obs), sim, w, times, ys, np.full((k, 6), np.nan), np.ones(k, np.bool_), _PTS, q, np.zeros((k, NQ)), np.zeros((k, 6, 2)), pos,
+    sample_states(kinematics_tables(obs), sim, w, times, ys, np.full((k, 6), np.nan),
+                  np.ones(k, np.bool_), _PTS, q, np.zeros((k, NQ)), np.zeros((k, 6, 2)), pos,
                   vel, com, np.zeros((k, 13)))
     return com, pos[:, ib], vel[:, ib]
 
@@ -161,8 +162,8 @@ def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
     com = np.zeros((n, 4))
     ang = np.zeros((n, 13))
     if n:
-        sample_states(kinematics_tables(obs), sim, w, np.ascontiguousarray(times), ys, x0s, balls, _PTS, q, u,
-                      grf_pts, pos, vel, com, ang)
+        sample_states(kinematics_tables(obs), sim, w, np.ascontiguousarray(times), ys, x0s,
+                      balls, _PTS, q, u, grf_pts, pos, vel, com, ang)
     grf = {f"{foot}_{pt}": grf_pts[:, k] for k, (_, foot, pt) in enumerate(L.CONTACTS)}
     grf["front_total"] = grf["front_toe"] + grf["front_mtp"] + grf["front_heel"]
     grf["back_total"] = grf["back_toe"] + grf["back_mtp"] + grf["back_heel"]
