@@ -63,7 +63,7 @@ def test_summary_observation_equals_full(prepared):
 
 
 def test_summary_observation_equals_full_with_run_arrays(prepared):
-    """The summary observation samples on its own kinematics tables (observe.kinematics_tables):
+    """The summary observation samples with free.free_kinematics, not the right-hand side:
     with a run's contact, wobbling and ball-distance arrays, and in the next run with the
     bowler's values, it equals the full observation (the contact forces read the run's contact
     parameters)."""

@@ -224,16 +224,12 @@ def _free_point_force(F, Jp, pt_i, r1, r2, p, fx, fy):
     F[r2] += fy
 
 
-@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, _nrt=False)
-def free_system(ft, w, x0, ball_on, contact_on):
-    """Kinematics, M_r and F_r in the free coordinates (after set_state and the joint torques in
-    w.tau): pos, vel, th, cth, sth, thd, grf into w; M_r (lower triangle, inside the envelope
-    ft.env) into w.Mr and F_r into w.Fr, in reduced column order. Then
-    envelope_cholesky_solve(w.Mr, w.Fr, ft.env, nf, w.x, w.G) gives the free accelerations
-    (w.x[ft.col_of_state[a]] is that of free coordinate a).
-
-    With tables for all 33 coordinates free (free_tables(kd, range(NQ), [])) this is the full
-    M and F of kinematics + assemble, permuted (full_from_free)."""
+@njit(cache=True, inline="always")
+def _free_kinematics(ft, w, jac):
+    """The angles (th, cth, sth, thd), positions and velocities of free_system into w; with
+    ``jac`` (a constant at each call site: the branches fold away) also the Jacobians over the
+    free columns (w.Jar, w.Jp) and the bias accelerations (w.thb, w.bias) that M_r and F_r are
+    assembled from. The same operations, in the same order, either way."""
     q = w.q
     u = w.u
     u3 = u[TRUNK]
@@ -244,21 +240,21 @@ def free_system(ft, w, x0, ball_on, contact_on):
     thb_ = w.thb
     ai = ft.ang_i
     af = ft.ang_f
-    nf = ft.sc_i[0]
     itr = ft.sc_i[1]
-    r1 = ft.sc_i[4]
-    r2 = ft.sc_i[5]
     for k in range(NA):
-        for a in range(ai[k, _A_NNEW]):
-            Ja[k, ai[k, _A_NZ + MAXNZ + a]] = 0.0
+        if jac:
+            for a in range(ai[k, _A_NNEW]):
+                Ja[k, ai[k, _A_NZ + MAXNZ + a]] = 0.0
         p = ai[k, _A_PARENT]
+        thb = 0.0
         if p >= 0:
             th = w.th[p]
             thd = w.thd[p]
-            thb = thb_[p]
-            for a in range(ai[p, _A_NNZ]):
-                c = ai[p, _A_NZ + a]
-                Ja[k, c] = Ja[p, c]
+            if jac:
+                thb = thb_[p]
+                for a in range(ai[p, _A_NNZ]):
+                    c = ai[p, _A_NZ + a]
+                    Ja[k, c] = Ja[p, c]
         else:
             th = 0.0
             thd = 0.0
@@ -270,7 +266,9 @@ def free_system(ft, w, x0, ball_on, contact_on):
             th += s * q[c]
             thd += s * u[c]
             col = ai[k, _A_COL]
-            if col >= 0:
+            if not jac:
+                pass
+            elif col >= 0:
                 Ja[k, col] += s
             else:  # driven: known acceleration (and the trunk chain if it follows a function)
                 thb += s * w.adrv[c]
@@ -281,13 +279,15 @@ def free_system(ft, w, x0, ball_on, contact_on):
             s = af[k, 1]
             th += s * fv[f]
             thd += s * fd[f] * u3
-            Ja[k, itr] += s * fd[f]
-            thb += s * fdd[f] * u3 * u3
+            if jac:
+                Ja[k, itr] += s * fd[f]
+                thb += s * fdd[f] * u3 * u3
         w.th[k] = th
         w.cth[k] = math.cos(th)
         w.sth[k] = math.sin(th)
         w.thd[k] = thd
-        thb_[k] = thb
+        if jac:
+            thb_[k] = thb
 
     pi_ = ft.pt_i
     pf = ft.pt_f
@@ -299,8 +299,9 @@ def free_system(ft, w, x0, ball_on, contact_on):
     pos[0, 1] = q[1]
     vel[0, 0] = u[0]
     vel[0, 1] = u[1]
-    bias[0, 0] = 0.0
-    bias[0, 1] = 0.0
+    if jac:
+        bias[0, 0] = 0.0
+        bias[0, 1] = 0.0
     for p in range(1, NP):
         par = pi_[p, _P_PARENT]
         k = pi_[p, _P_ANGLE]
@@ -330,31 +331,61 @@ def free_system(ft, w, x0, ball_on, contact_on):
             ln = pf[p, 0] * q[cq]
             dl = pf[p, 0]
             ld = dl * u[cq]
-        for a in range(pi_[p, _P_NNEW]):
-            c = pi_[p, _P_NZ + MAXNZ + a]
-            Jp[p, 0, c] = 0.0
-            Jp[p, 1, c] = 0.0
-        for a in range(pi_[par, _P_NNZ]):
-            c = pi_[par, _P_NZ + a]
-            Jp[p, 0, c] = Jp[par, 0, c]
-            Jp[p, 1, c] = Jp[par, 1, c]
-        for a in range(ai[k, _A_NNZ]):
-            c = ai[k, _A_NZ + a]
-            g = ln * Ja[k, c]
-            Jp[p, 0, c] += g * nx
-            Jp[p, 1, c] += g * ny
-        if lc >= 0:
-            Jp[p, 0, lc] += dl * ex
-            Jp[p, 1, lc] += dl * ey
+        if jac:
+            for a in range(pi_[p, _P_NNEW]):
+                c = pi_[p, _P_NZ + MAXNZ + a]
+                Jp[p, 0, c] = 0.0
+                Jp[p, 1, c] = 0.0
+            for a in range(pi_[par, _P_NNZ]):
+                c = pi_[par, _P_NZ + a]
+                Jp[p, 0, c] = Jp[par, 0, c]
+                Jp[p, 1, c] = Jp[par, 1, c]
+            for a in range(ai[k, _A_NNZ]):
+                c = ai[k, _A_NZ + a]
+                g = ln * Ja[k, c]
+                Jp[p, 0, c] += g * nx
+                Jp[p, 1, c] += g * ny
+            if lc >= 0:
+                Jp[p, 0, lc] += dl * ex
+                Jp[p, 1, lc] += dl * ey
         thd = w.thd[k]
         pos[p, 0] = pos[par, 0] + ln * ex
         pos[p, 1] = pos[par, 1] + ln * ey
         vel[p, 0] = vel[par, 0] + ln * thd * nx + ld * ex
         vel[p, 1] = vel[par, 1] + ln * thd * ny + ld * ey
-        tang = ln * thb_[k] + 2.0 * ld * thd
-        radl = ldd - ln * thd * thd
-        bias[p, 0] = bias[par, 0] + tang * nx + radl * ex
-        bias[p, 1] = bias[par, 1] + tang * ny + radl * ey
+        if jac:
+            tang = ln * thb_[k] + 2.0 * ld * thd
+            radl = ldd - ln * thd * thd
+            bias[p, 0] = bias[par, 0] + tang * nx + radl * ex
+            bias[p, 1] = bias[par, 1] + tang * ny + radl * ey
+
+
+
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, _nrt=False)
+def free_system(ft, w, x0, ball_on, contact_on):
+    """Kinematics, M_r and F_r in the free coordinates (after set_state and the joint torques in
+    w.tau): pos, vel, th, cth, sth, thd, grf into w; M_r (lower triangle, inside the envelope
+    ft.env) into w.Mr and F_r into w.Fr, in reduced column order. Then
+    envelope_cholesky_solve(w.Mr, w.Fr, ft.env, nf, w.x, w.G) gives the free accelerations
+    (w.x[ft.col_of_state[a]] is that of free coordinate a).
+
+    With tables for all 33 coordinates free (free_tables(kd, range(NQ), [])) this is the full
+    M and F of kinematics + assemble, permuted (full_from_free)."""
+    _free_kinematics(ft, w, True)
+    q = w.q
+    u = w.u
+    Ja = w.Jar
+    thb_ = w.thb
+    ai = ft.ang_i
+    nf = ft.sc_i[0]
+    itr = ft.sc_i[1]
+    r1 = ft.sc_i[4]
+    r2 = ft.sc_i[5]
+    pi_ = ft.pt_i
+    Jp = w.Jp
+    pos = w.pos
+    vel = w.vel
+    bias = w.bias
 
     # M_r (lower triangle, inside the envelope) and F_r
     M = w.Mr
@@ -442,6 +473,29 @@ def free_system(ft, w, x0, ball_on, contact_on):
             F[col] += w.tau[j]
         else:
             F[itr] += w.cdrv[J0 + j] * w.tau[j]
+
+
+
+@njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
+def free_kinematics(ft, w, x0, contact_on):
+    """free_system's kinematics (angles, positions, velocities) and its contact forces into w
+    (w.grf; fastbowl.forces.contact), without the Jacobians, M_r and F_r: what an observation of
+    the state reads. Equal bit for bit to free_system's (the same code, _free_kinematics)."""
+    _free_kinematics(ft, w, False)
+    cpar = ft.contact_par
+    pos = w.pos
+    vel = w.vel
+    for i in range(L.N_CONTACT):
+        w.grf[i, 0] = 0.0
+        w.grf[i, 1] = 0.0
+        if not contact_on:
+            continue
+        p = ft.contact_pt[i]
+        on, rx, ry = contact_force(cpar[i, 0], cpar[i, 1], cpar[i, 2], cpar[i, 3], cpar[i, 4],
+                                   pos[p, 0], pos[p, 1], vel[p, 0], vel[p, 1], x0[i])
+        if on:
+            w.grf[i, 0] = rx
+            w.grf[i, 1] = ry
 
 
 def full_from_free(ft_all, w):

@@ -17,7 +17,8 @@ from fastbowl.bowler import JOINTS
 from fastbowl.model import layout as L
 from fastbowl.muscles.layout import ANGLES as MUSCLE_ANGLE_ORDER
 from fastbowl.simulate import integrator as I
-from fastbowl.simulate.kernel import NQ, TRUNK, anatomical_angles, free_system, free_tables
+from fastbowl.simulate.free import free_kinematics
+from fastbowl.simulate.kernel import NQ, TRUNK, anatomical_angles
 
 #: public points whose position and velocity the summary observation keeps (+ "com")
 SUMMARY_POINTS = ("front_ankle", "ball", "bowling_wrist")
@@ -27,26 +28,6 @@ _WRAPPED = ("front_hip", "back_hip", "front_shoulder", "bowling_shoulder")
 SUMMARY_SERIES = ("time", "q", "u", "grf", "points", "velocities", "joint_angles")
 
 
-def kinematics_tables(obs):
-    """Free-path tables for sampling kinematics (built once per observer, obs._ft_kin): only
-    the coordinates free in every mode (q1, q2, the trunk angle, the wobbling masses and the
-    ball: model.layout.N_ALWAYS_FREE) are free columns, every joint is marked driven.
-
-    free_system computes the angles, positions, velocities and contact forces from the full
-    q, u (set_state with the run's own SimConfig fills them and the driven joints), in the
-    same operations whichever coordinates its tables call free; the tables only decide which
-    Jacobian columns it propagates and assembles (M_r, F_r, the bias accelerations, which the
-    observation does not read). Without the joints' columns that work shrinks to the trunk's
-    and the masses'. The run's contact, spring and grip parameters are written into these
-    tables as into the run's own (Simulator._set_parameters)."""
-    ft = getattr(obs, "_ft_kin", None)
-    if ft is None:
-        kd = obs.kd
-        ft = free_tables(kd, np.arange(L.N_ALWAYS_FREE), np.arange(L.N_ALWAYS_FREE, NQ))
-        obs._ft_kin = ft
-    return ft
-
-
 @njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
 def sample_states(kd, sim, w, times, ys, x0s, balls, pts, out_q, out_u, out_grf, out_pos, out_vel,
                   out_com, out_ang):
@@ -54,18 +35,17 @@ def sample_states(kd, sim, w, times, ys, x0s, balls, pts, out_q, out_u, out_grf,
     [n, 6, 2]; positions and velocities of points pts [n, len(pts), 2]; COM position and
     velocity [n, 4]; anatomical angles [n, 13] (muscles.layout.ANGLES order, unreduced).
 
-    Each sample needs the kinematics and the contact forces only: the state is set and
-    free_system evaluated as the right-hand side does (every figure equals the right-hand
-    side's), without the torque generators and the solve. kd: kinematics_tables(obs), on which
-    free_system propagates no Jacobian columns of the joints; sim: the run's SimConfig (which
-    coordinates are free and driven)."""
+    Each sample needs the kinematics and the contact forces only: the state is set as the
+    right-hand side sets it and free.free_kinematics evaluated (free_system's own kinematics and
+    contact forces, so every figure equals the right-hand side's bit for bit), without the
+    Jacobians, M_r, the torque generators and the solve."""
     nb = kd.body_i.shape[0]
     mtot = 0.0
     for b in range(nb):
         mtot += kd.body_f[b, 0]
     for i in range(times.shape[0]):
         I.set_state(kd, sim, w, times[i], ys[i])
-        free_system(kd, w, x0s[i], balls[i], sim.contact_on)
+        free_kinematics(kd, w, x0s[i], sim.contact_on)
         anatomical_angles(w)
         for c in range(w.q.shape[0]):
             out_q[i, c] = w.q[c]
@@ -141,7 +121,7 @@ def state_kinematics(obs, sim, w, times, ys, compiled: bool = True):
     pos = np.zeros((k, _PTS.size, 2))
     vel = np.zeros((k, _PTS.size, 2))
     com = np.zeros((k, 4))
-    sample_states(kinematics_tables(obs), sim, w, times, ys, np.full((k, 6), np.nan),
+    sample_states(obs.ft, sim, w, times, ys, np.full((k, 6), np.nan),
                   np.ones(k, np.bool_), _PTS, q, np.zeros((k, NQ)), np.zeros((k, 6, 2)), pos,
                   vel, com, np.zeros((k, 13)))
     return com, pos[:, ib], vel[:, ib]
@@ -162,7 +142,7 @@ def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
     com = np.zeros((n, 4))
     ang = np.zeros((n, 13))
     if n:
-        sample_states(kinematics_tables(obs), sim, w, np.ascontiguousarray(times), ys, x0s,
+        sample_states(obs.ft, sim, w, np.ascontiguousarray(times), ys, x0s,
                       balls, _PTS, q, u, grf_pts, pos, vel, com, ang)
     grf = {f"{foot}_{pt}": grf_pts[:, k] for k, (_, foot, pt) in enumerate(L.CONTACTS)}
     grf["front_total"] = grf["front_toe"] + grf["front_mtp"] + grf["front_heel"]

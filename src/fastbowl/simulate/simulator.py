@@ -198,8 +198,7 @@ class Simulator:
         base = self._base
         kd = self.model.kd
         obs = self.observer
-        tables = [obs.ft] + [t for t in (obs._ft_all, getattr(obs, "_ft_kin", None))
-                             if t is not None]
+        tables = [obs.ft] + ([obs._ft_all] if obs._ft_all is not None else [])
 
         cp = base["contact"] if contact is None else _array(contact, (6, 5), "contact")
         kd.contact_par[:] = cp
