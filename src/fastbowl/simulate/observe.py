@@ -1,5 +1,6 @@
 """The summary observation of a run: the series the score functions and penalties read, sampled
-in compiled code (one right-hand side per output sample, no Python loop over the samples).
+in compiled code (the kinematics and contact forces of each output sample,
+free.free_kinematics; no Python loop over the samples).
 
 ``observe_summary`` returns a SimulationResult whose summary equals the full observation's
 (api._observe) and whose series are the subset listed in SUMMARY_SERIES; the full observation
