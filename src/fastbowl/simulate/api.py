@@ -112,10 +112,10 @@ def initial_state(model: Model, sim: I.SimConfig, w, obs=None, offsets=None) -> 
     if sim.muscles_on:
         from fastbowl.muscles.model import initial_cc_angles
 
-        # the right-hand side leaves the anatomical angles and rates at the state in w.ang,
-        # w.angvel (its torque generators read them; the CC angles, still 0 here, do not enter
-        # them): the integration's compiled code, no separate kernel to compile
-        _evaluate(obs, w, 0.0, y, np.full(6, np.nan), True)
+        # com_velocity's right-hand side left the anatomical angles and rates at the state in
+        # w.ang, w.angvel (its torque generators read them; the CC angles, still 0 here, do not
+        # enter them, nor do the root speeds u1, u2 set since): the integration's compiled code,
+        # no separate kernel to compile
         c0 = 2 * nf + I.N_IMPULSE
         y[c0:c0 + 12] = initial_cc_angles(w.ang.copy(), w.angvel.copy(), sim.gen, sim.act)
     return y
@@ -380,7 +380,7 @@ def _activations(sim, times):
             for i, a in enumerate(ACTIONS)}
 
 
-def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs):
+def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs, compiled_kinematics=False):
     kd = model.kd
     nf = sim.free.shape[0]
     mass = kd.body_mass
@@ -394,7 +394,8 @@ def _summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs):
     from fastbowl.simulate.observe import state_kinematics
 
     ok = bool(np.all(np.isfinite(y_end)))
-    com, p_ball, v_ball = state_kinematics(obs, sim, w, [0.0, t_end], [y0, y_end if ok else y0])
+    com, p_ball, v_ball = state_kinematics(obs, sim, w, [0.0, t_end], [y0, y_end if ok else y0],
+                                           compiled_kinematics)
     v_ffc = com[0, 2:4]
     if ok:
         v_end, p_ball, v_ball = com[1, 2:4], p_ball[1], v_ball[1]
