@@ -239,26 +239,40 @@ def analyse_initial_conditions(inputs, outs, layout) -> dict:
 TIMING_COLUMNS = ("ts1", "tr1", "t2", "tr2")
 
 
-def noisy_activations(act: np.ndarray, rng, timing_sd: float, level_sd: float,
-                      n: int) -> np.ndarray:
-    """n noisy copies of the (13, 7) profiles: every onset (ts1 and the second ramp's start
-    t2 = ts1 + tr1 + ts2) and ramp time (tr1, tr2) + N(0, timing_sd) s, every level (a0, a1,
-    a2) + N(0, level_sd), clipped to [0, 1]; ramp times kept >= 1 ms and the second ramp after
-    the first. Returns [n, 13, 7]."""
+def draw_noise(rng, n: int, n_profiles: int) -> dict:
+    """Standard-normal draws for n noisy copies of the profiles: "timing" [n, profiles, 4]
+    (ts1, tr1, t2, tr2) and "level" [n, profiles, 3] (a0, a1, a2). Drawn once and applied to any
+    profiles (common random numbers: every candidate of a robust optimisation meets the same
+    noise)."""
+    return {"timing": rng.standard_normal((n, n_profiles, 4)),
+            "level": rng.standard_normal((n, n_profiles, 3))}
+
+
+def apply_noise(act: np.ndarray, noise: dict, timing_sd: float, level_sd: float) -> np.ndarray:
+    """The (13, 7) profiles with the noise draws scaled by the SDs: every onset (ts1 and the
+    second ramp's start t2 = ts1 + tr1 + ts2) and ramp time (tr1, tr2) + timing_sd z (s), every
+    level (a0, a1, a2) + level_sd z, clipped to [0, 1]; ramp times kept >= 1 ms and the second
+    ramp after the first. Returns [n, 13, 7]."""
     c = {k: ACT_COLUMNS.index(k) for k in ACT_COLUMNS}
-    out = np.repeat(act[None], n, axis=0).copy()
-    shape = (n, act.shape[0])
-    ts1 = act[:, c["ts1"]] + rng.normal(0.0, timing_sd, shape)
-    tr1 = np.maximum(act[:, c["tr1"]] + rng.normal(0.0, timing_sd, shape), 1e-3)
-    t2 = act[:, c["ts1"]] + act[:, c["tr1"]] + act[:, c["ts2"]] + rng.normal(0.0, timing_sd, shape)
-    tr2 = np.maximum(act[:, c["tr2"]] + rng.normal(0.0, timing_sd, shape), 1e-3)
+    zt, zl = noise["timing"], noise["level"]
+    out = np.repeat(act[None], zt.shape[0], axis=0).copy()
+    ts1 = act[:, c["ts1"]] + timing_sd * zt[:, :, 0]
+    tr1 = np.maximum(act[:, c["tr1"]] + timing_sd * zt[:, :, 1], 1e-3)
+    t2 = act[:, c["ts1"]] + act[:, c["tr1"]] + act[:, c["ts2"]] + timing_sd * zt[:, :, 2]
+    tr2 = np.maximum(act[:, c["tr2"]] + timing_sd * zt[:, :, 3], 1e-3)
     out[:, :, c["ts1"]] = ts1
     out[:, :, c["tr1"]] = tr1
     out[:, :, c["ts2"]] = np.maximum(t2 - ts1 - tr1, 0.0)
     out[:, :, c["tr2"]] = tr2
-    for k in ("a0", "a1", "a2"):
-        out[:, :, c[k]] = np.clip(act[:, c[k]] + rng.normal(0.0, level_sd, shape), 0.0, 1.0)
+    for j, k in enumerate(("a0", "a1", "a2")):
+        out[:, :, c[k]] = np.clip(act[:, c[k]] + level_sd * zl[:, :, j], 0.0, 1.0)
     return out
+
+
+def noisy_activations(act: np.ndarray, rng, timing_sd: float, level_sd: float,
+                      n: int) -> np.ndarray:
+    """n noisy copies of the (13, 7) profiles (draw_noise + apply_noise). Returns [n, 13, 7]."""
+    return apply_noise(act, draw_noise(rng, n, act.shape[0]), timing_sd, level_sd)
 
 
 # ---- segments ------------------------------------------------------------------------------------
