@@ -28,6 +28,9 @@ COMMAND_MODULES = (
     "history",
     "study",
     "report",
+    "match",
+    "optimise",
+    "determine",
 )
 
 
