@@ -121,3 +121,24 @@ def test_bad_input_is_named(tmp_path, capsys):
     assert main(["study", "activation-noise", "--out", str(tmp_path / "o"), "--from",
                  str(tmp_path)]) == 2
     assert "bowler.toml" in capsys.readouterr().err
+
+
+def test_strength_and_robust_optimum_keys(tmp_path):
+    """Tiny budgets: the structure of the strength ranking and of the robust-optimum comparison
+    (the budgets that answer the questions are the defaults, docs/beyond-the-thesis.md)."""
+    s = _study(tmp_path, "strength", "--evaluations", "4", "--scales", "1.05")
+    cases = s["results"]["cases"]
+    assert cases[0]["joint"] == "baseline" and len(cases) == 1 + 7 + 1
+    assert {r["joint"] for r in s["results"]["ranking"]} >= {"front_knee", "bowling_shoulder",
+                                                             "all joints"}
+    # the start (the bowler's technique) is always a candidate: no case ends below it unless
+    # its strength changed
+    base = Q.context("felton2014").sim.run().summary["ball_release_speed_mps"]
+    assert cases[0]["ball_speed_mps"] >= base - 1e-9
+    a = _study(tmp_path, "activation-noise", "--samples", "4", "--timing-sd-ms", "5",
+               "--evaluations", "4", "--robust-draws", "2")
+    r = a["results"] and a["robust_optimum"]
+    for k in ("nominal", "robust"):
+        assert r[k]["under_noise_ball_speed_mps"]["n"] == 4
+        assert np.array(r[k]["activations"]).shape == (13, 7)
+    assert {"top_speed_traded_mps", "mean_speed_change_under_noise_mps", "method"} <= set(r)

@@ -17,6 +17,10 @@ HELP = {
     "segments": "ball speed sensitivity to segment masses, lengths and inertias",
     "com-direction": "front-knee kinematics and ball speed over COM velocity directions at FFC",
 }
+#: per optimisation (strength: each re-optimised technique; activation-noise: the nominal and the
+#: robust optimum, each candidate of the latter costing --robust-draws runs)
+DEFAULT_EVALUATIONS = {"initial-conditions": 1, "activation-noise": 400, "strength": 400,
+                       "segments": 1, "com-direction": 1}
 DEFAULT_SAMPLES = {"initial-conditions": 256, "activation-noise": 200, "strength": 0,
                    "segments": 0, "com-direction": 9}
 
@@ -47,7 +51,20 @@ def register(sub) -> None:
     p.add_argument("--directions-deg", default=None, metavar="LIST",
                    help="com-direction: COM velocity directions, deg from the horizontal "
                         "(default: the bowler's +-10 deg in 2.5 deg steps)")
-    add_search_arguments(p, default_method="cmaes", default_evaluations=1500)
+    p.add_argument("--robust-draws", type=int, default=8, metavar="K",
+                   help="activation-noise: noise draws in the robust objective (0: no robust "
+                        "optimum; default 8)")
+    p.add_argument("--robust-statistic", default="mean", metavar="STAT",
+                   help="activation-noise: what the robust optimum maximises: mean or pNN "
+                        "(a percentile, e.g. p10); default mean")
+    p.add_argument("--scales", default="0.95,1.05", metavar="LIST",
+                   help="strength: maximal-torque scales of each joint (default 0.95,1.05)")
+    add_search_arguments(p, default_method="cmaes", default_evaluations=0)
+    for a in p._actions:
+        if a.dest == "evaluations":
+            a.default = None
+            a.help = ("evaluations per optimisation (default: " +
+                      ", ".join(f"{k} {v}" for k, v in DEFAULT_EVALUATIONS.items() if v > 1) + ")")
     p.set_defaults(func=run)
 
 
@@ -75,6 +92,12 @@ def run(args) -> int:
     ctx = Q.context(args.bowler, args.landing_distance)
     src = bowler_file(args.bowler)
     samples = args.samples if args.samples is not None else DEFAULT_SAMPLES[args.question]
+    if args.evaluations is None:
+        args.evaluations = DEFAULT_EVALUATIONS[args.question]
+    if args.evaluations < 1:
+        raise InputError(None, "--evaluations", "must be >= 1")
+    if args.robust_draws < 0:
+        raise InputError(None, "--robust-draws", "must be >= 0")
     common = dict(workers=args.workers, scheduler=args.scheduler, checkpoint=args.checkpoint,
                   resume=args.resume, progress=None)
     from fastbowl.studies import question_runs as R
@@ -88,6 +111,9 @@ def run(args) -> int:
         "landing_distance_m": ctx.landing_distance_m,
         "seed": args.seed,
         "samples": samples,
+        "method": args.method if args.question in ("strength", "activation-noise") else None,
+        "evaluations_per_optimisation": (args.evaluations if args.question in
+                                         ("strength", "activation-noise") else None),
         **result,
         "wall_time_s": time.perf_counter() - t0,
         "fastbowl_version": __version__,

@@ -12,7 +12,8 @@ from fastbowl.report.figures import _plt
 
 def plot(question: str, doc: dict, out: Path) -> list[Path]:
     fn = {"initial-conditions": _initial_conditions, "activation-noise": _activation_noise,
-          "segments": _segments, "com-direction": _com_direction}.get(question)
+          "segments": _segments, "com-direction": _com_direction,
+          "strength": _strength}.get(question)
     return fn(doc, Path(out)) if fn else []
 
 
@@ -48,7 +49,9 @@ def _initial_conditions(doc, out):
 
 def _activation_noise(doc, out):
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    rob = doc.get("robust_optimum")
+    fig, axes = plt.subplots(1, 2 if rob else 1, figsize=(12 if rob else 6.5, 4.5))
+    ax = axes[0] if rob else axes
     for label, r in doc["results"].items():
         sd = [row["timing_sd_ms"] for row in r["sweep"]]
         m = [row["ball_speed_mps"].get("mean", math.nan) for row in r["sweep"]]
@@ -59,7 +62,38 @@ def _activation_noise(doc, out):
     ax.set_ylabel("ball release speed (m/s)")
     ax.set_title(f"Activation noise (level SD {doc['level_sd']:g})")
     ax.legend()
+    if rob:
+        ax = axes[1]
+        for k, (label, r) in enumerate((("nominal optimum", rob["nominal"]),
+                                        ("robust optimum", rob["robust"]))):
+            st = r["under_noise_ball_speed_mps"]
+            if st.get("n"):
+                ax.errorbar([k], [st["mean"]], yerr=[[st["mean"] - st["p5"]], [st["p95"] - st["mean"]]],
+                            fmt="o", capsize=6, color=f"C{k}", label=f"{label}: under noise (mean, 5-95 %)")
+            ax.plot([k], [r["noise_free_ball_speed_mps"]], "*", ms=12, color=f"C{k}",
+                    label=f"{label}: noise-free")
+        ax.set_xticks([0, 1], ["nominal", "robust"])
+        ax.set_xlim(-0.6, 1.6)
+        ax.set_ylabel("ball release speed (m/s)")
+        ax.set_title(f"Robust vs nominal optimum ({rob['timing_sd_ms']:g} ms noise)")
+        ax.legend(fontsize=8)
     return [_save(fig, out / "activation_noise.png")]
+
+
+def _strength(doc, out):
+    plt = _plt()
+    rows = [r for r in doc["results"]["ranking"] if r.get("spread_mps") is not None][::-1]
+    keys = [k for k in rows[0] if k.startswith("gain_at_")] if rows else []
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    y = np.arange(len(rows))
+    for k, key in enumerate(keys):
+        ax.barh(y + 0.4 * k - 0.2, [r[key] or 0.0 for r in rows], height=0.4, label=key.replace("_", " "))
+    ax.set_yticks(y, [r["joint"] for r in rows])
+    ax.axvline(0, color="k", lw=0.8)
+    ax.set_xlabel("ball release speed gain after re-optimising technique (m/s)")
+    ax.set_title("Strength of each joint")
+    ax.legend()
+    return [_save(fig, out / "strength.png")]
 
 
 def _segments(doc, out):

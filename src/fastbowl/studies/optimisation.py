@@ -208,15 +208,22 @@ class BallSpeedScore:
     release speed + the 9.2.1 penalties), components ball speed, penalty and each penalty
     incurred. Pickles (the Simulator rebuilds itself on a worker)."""
 
-    def __init__(self, sim: Simulator, table: ParameterTable, constraints: Constraints):
+    def __init__(self, sim: Simulator, table: ParameterTable, constraints: Constraints,
+                 fixed: dict | None = None):
         self.sim = sim
         self.table = table
         self.constraints = constraints
         self.rules = constraints.table()
+        self.fixed = dict(fixed or {})   # Simulator.run arguments every run takes (e.g. strength)
 
     def evaluate(self, x, observe="summary"):
         """(objective m/s, {penalty quantity: penalty}, result) of the values x."""
-        r = self.sim.run(**self.table.kwargs(x, self.sim), observe=observe)
+        return self.evaluate_run(self.table.kwargs(x, self.sim), observe)
+
+    def evaluate_run(self, kwargs: dict, observe="summary"):
+        """(objective m/s, {penalty quantity: penalty}, result) of a run with these
+        Simulator.run arguments (and the score's ``fixed`` ones)."""
+        r = self.sim.run(**{**self.fixed, **kwargs}, observe=observe)
         total, per = apply_penalties(penalty_quantities(r), self.rules)
         speed = float(r.summary["ball_release_speed_mps"]) if r.summary["released"] else 0.0
         if not math.isfinite(speed):

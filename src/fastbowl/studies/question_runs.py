@@ -117,14 +117,141 @@ def _activation_noise(ctx, args, samples, common):
     head = (f"matched technique {results['matched']['nominal_ball_speed_mps']:.2f} m/s noise-free; "
             f"under {main * 1000:g} ms / {args.level_sd:g} noise "
             f"{m['ball_speed_mps'].get('mean', math.nan):.2f} +- {m['ball_speed_mps'].get('sd', math.nan):.2f} m/s")
-    inputs = [{"name": f"{a}.{c}", "unit": "s" if c in Q.TIMING_COLUMNS else "-",
+    inputs = [{"name": f"every generator.{c}", "unit": "s" if c in Q.TIMING_COLUMNS else "-",
                "distribution": f"nominal + N(0, {'timing SD' if c in Q.TIMING_COLUMNS else 'level SD'})"}
-              for a in ("every generator",) for c in Q.TIMING_COLUMNS + ("a0", "a1", "a2")]
+              for c in Q.TIMING_COLUMNS + ("a0", "a1", "a2")]
+    robust = _robust(ctx, args, samples, common, main) if args.robust_draws > 0 else None
+    if robust is not None:
+        runs += robust["runs"]
+        nom, rob = robust["nominal"], robust["robust"]
+        head += (f"; ball speed noise-free / mean under noise: nominal optimum "
+                 f"{nom['noise_free_ball_speed_mps']:.2f} / "
+                 f"{nom['under_noise_ball_speed_mps'].get('mean', math.nan):.2f} m/s, robust optimum "
+                 f"{rob['noise_free_ball_speed_mps']:.2f} / "
+                 f"{rob['under_noise_ball_speed_mps'].get('mean', math.nan):.2f} m/s")
     return {"inputs": inputs, "timing_sd_ms": [s * 1000 for s in sds], "level_sd": args.level_sd,
-            "results": results, "runs": runs, "headline": head,
-            "robust_optimum": None,
-            "robust_optimum_note": "not computed by this version: it needs the technique study's "
-                                   "parameter table (fastbowl optimise technique)"}
+            "results": results, "robust_optimum": robust, "runs": runs, "headline": head}
+
+
+class ObjectiveRun:
+    """A picklable ``activations (flattened) -> (-objective, outputs)`` of a chapter-9 score:
+    the objective (ball speed + 9.2.1 penalties, m/s), the ball speed and the penalty."""
+
+    def __init__(self, score):
+        self.score = score
+
+    def __call__(self, a):
+        act = np.asarray(a, dtype=float).reshape(self.score.sim.config.act.shape)
+        obj, per, r = self.score.evaluate_run({"activations": act})
+        speed = r.summary["ball_release_speed_mps"] if r.summary["released"] else math.nan
+        return -obj, {"objective_mps": float(obj), "ball_speed_mps": float(speed),
+                      "penalty_mps": float(sum(per.values()))}
+
+
+class RobustScore:
+    """Ball speed under activation noise: the mean (or a percentile) over fixed noise draws
+    (common random numbers) of the ball release speed of each noisy copy of the candidate's
+    activations (a draw that does not release counts NOT_RELEASED_MPS), plus the 9.2.1 penalties
+    of the candidate's own noise-free run — the technique must respect the constraints; a
+    noisy repetition of it may exceed the matched peaks, as a bowler's repetitions vary.
+    Picklable like the score it wraps."""
+
+    def __init__(self, score, noise: dict, timing_sd: float, level_sd: float,
+                 statistic: str = "mean"):
+        from fastbowl.studies.optimisation import NOT_RELEASED_MPS
+
+        self.score = score
+        self.noise = noise
+        self.timing_sd = timing_sd
+        self.level_sd = level_sd
+        self.statistic = statistic
+        self.not_released = NOT_RELEASED_MPS
+        self.sim = score.sim
+
+    def _speeds(self, act) -> np.ndarray:
+        acts = Q.apply_noise(act, self.noise, self.timing_sd, self.level_sd)
+        out = []
+        for a in acts:
+            s = self.score.sim.run(**{**self.score.fixed, "activations": a}).summary
+            v = s["ball_release_speed_mps"] if s["released"] and s["status"] == "ok" else None
+            out.append(float(v) if v is not None and math.isfinite(v) else self.not_released)
+        return np.array(out)
+
+    def value(self, x) -> tuple[float, np.ndarray, float]:
+        act = self.score.table.kwargs(x, self.score.sim)["activations"]
+        obj, per, r = self.score.evaluate_run({"activations": act})
+        speeds = self._speeds(act)
+        stat = (float(speeds.mean()) if self.statistic == "mean"
+                else float(np.percentile(speeds, float(self.statistic.lstrip("p")))))
+        return stat + float(sum(per.values())), speeds, float(sum(per.values()))
+
+    def __call__(self, x):
+        v, speeds, pen = self.value(x)
+        return -v, {"mean_mps": float(speeds.mean()), "sd_mps": float(speeds.std()),
+                    "penalty_mps": pen}
+
+    def evaluate(self, x):
+        return self.value(x)[0], {}, None
+
+
+def _robust(ctx, args, samples, common, timing_sd):
+    """The nominal optimum (noise-free objective) and the robust optimum (the statistic of the
+    objective under the noise), both from the bowler's technique with the same budget, then
+    both under the same fresh noise draws."""
+    from fastbowl.studies.optimisation import BallSpeedScore
+
+    stat = args.robust_statistic
+    if stat != "mean" and not (stat.startswith("p") and stat[1:].replace(".", "").isdigit()
+                               and 0 < float(stat[1:]) < 100):
+        raise InputError(None, "--robust-statistic", f"mean or pNN (a percentile), got {stat!r}")
+    cons, table = _technique(ctx)
+    score = BallSpeedScore(ctx.sim, table, cons)
+    x_nom, obj_nom, sum_nom, n_nom = _optimised(score, table, args, common, "nominal")
+    rng = np.random.default_rng([int(args.seed), 1])
+    noise = Q.draw_noise(rng, args.robust_draws, len(ctx.sim.config.act))
+    robust_score = RobustScore(score, noise, timing_sd, args.level_sd, stat)
+    x_rob, stat_rob, _, n_rob = _optimised(robust_score, table, args, common, "robust")
+    # both optima under the same fresh draws (independent of the optimisation's)
+    fresh = Q.draw_noise(np.random.default_rng([int(args.seed), 2]), samples, len(ctx.sim.config.act))
+    out = {}
+    runs = n_nom + n_rob * args.robust_draws
+    fun = ObjectiveRun(score)
+    for label, x in (("nominal", x_nom), ("robust", x_rob)):
+        act = table.kwargs(x, ctx.sim)["activations"]
+        free = fun(act.ravel())[1]
+        X = Q.apply_noise(act, fresh, timing_sd, args.level_sd).reshape(samples, -1)
+        study = {"question": f"activation-noise/{label}-optimum", "seed": int(args.seed),
+                 "bowler": str(ctx.bowler.path)}
+        outs = evaluate_points(fun, X, study=study, **common)
+        runs += len(X)
+        out[label] = {"noise_free_ball_speed_mps": free["ball_speed_mps"],
+                      "noise_free_penalty_mps": free["penalty_mps"],
+                      "under_noise_ball_speed_mps": Q._stats([o["ball_speed_mps"] for o in outs]),
+                      "released_fraction": float(np.mean([math.isfinite(o["ball_speed_mps"])
+                                                          for o in outs])),
+                      "beyond_constraints_fraction": float(np.mean([o["penalty_mps"] < 0
+                                                                    for o in outs])),
+                      "activations": act.tolist()}
+    out.update({
+        "statistic": stat, "draws_in_objective": int(args.robust_draws),
+        "timing_sd_ms": timing_sd * 1000.0, "level_sd": args.level_sd,
+        "evaluations": {"nominal": n_nom, "robust": n_rob},
+        "top_speed_traded_mps": (out["nominal"]["noise_free_ball_speed_mps"]
+                                 - out["robust"]["noise_free_ball_speed_mps"]),
+        "mean_speed_change_under_noise_mps": (
+            out["robust"]["under_noise_ball_speed_mps"].get("mean", math.nan)
+            - out["nominal"]["under_noise_ball_speed_mps"].get("mean", math.nan)),
+        "sd_change_under_noise_mps": (out["robust"]["under_noise_ball_speed_mps"].get("sd", math.nan)
+                                      - out["nominal"]["under_noise_ball_speed_mps"].get("sd", math.nan)),
+        "method": (f"both optimised from the bowler's technique over the technique study's 91 "
+                   f"activations ({args.method}, {args.evaluations} evaluations each): the "
+                   "nominal optimum the chapter-9 objective (ball speed + 9.2.1 penalties), the "
+                   f"robust optimum the {stat} ball speed over {args.robust_draws} fixed noise "
+                   "draws + the 9.2.1 penalties of its noise-free run; then both under the same "
+                   f"{samples} fresh draws"),
+        "runs": runs,
+    })
+    return out
 
 
 def _segments(ctx, args, common):
@@ -178,6 +305,101 @@ def _com_direction(ctx, args, common):
             "runs": len(X), "headline": head}
 
 
+def _search(args, checkpoint=None, resume=False):
+    return dict(method=args.method, seed=int(args.seed), max_evaluations=int(args.evaluations),
+                workers=args.workers, scheduler=args.scheduler, resume=resume)
+
+
+def _technique(ctx):
+    """The technique study (fastbowl optimise technique) on the question's bowler: the 9.2.1
+    constraints from its own run, the 91 activation parameters of Table 8.1."""
+    from fastbowl.studies.optimisation import matched_constraints, study_table
+
+    cons = matched_constraints(ctx.sim)
+    return cons, study_table("technique", cons)
+
+
+def _optimised(score, table, args, common, tag):
+    """Optimise ``score`` over ``table`` with the question's search options, the start point
+    (the bowler's technique) always a candidate; returns (x, objective m/s, the run's summary,
+    evaluations)."""
+    from fastbowl.studies.optimisation import _checkpoint_for, _optimise
+
+    ck = _checkpoint_for(common.get("checkpoint"), tag)
+    res = _optimise(score, table, _search(args, resume=common.get("resume", False)),
+                    common.get("progress"), ck)
+    x0 = table.start(score.sim)
+    obj, obj0 = score.evaluate(res.x)[0], score.evaluate(x0)[0]
+    x, obj = (res.x, obj) if obj >= obj0 else (x0, obj0)
+    run = getattr(score, "score", score).evaluate(x)[2]
+    return x, obj, run.summary, int(res.nfev)
+
+
+def joint_actions() -> dict[str, list[int]]:
+    """Generator rows (ACTIONS order) of each joint: its flexor and extensor (the bowling
+    shoulder: its extensor)."""
+    from fastbowl.muscles.layout import ACTIONS
+
+    out: dict[str, list[int]] = {}
+    for i, a in enumerate(ACTIONS):
+        out.setdefault(a.rsplit("_", 1)[0], []).append(i)
+    return out
+
+
 def _strength(ctx, args, common):
-    raise InputError(None, "strength", "this question needs the technique optimisation of "
-                     "`fastbowl optimise`; not available in this version")
+    from fastbowl.studies.optimisation import BallSpeedScore
+
+    scales = _floats_key(args.scales, "--scales")
+    if not scales or any(not 0.5 <= v <= 1.5 for v in scales):
+        raise InputError(None, "--scales", "each scale must be in [0.5, 1.5]")
+    cons, table = _technique(ctx)
+    joints = joint_actions()
+    n_act = len(ctx.sim.config.act)
+    cases = [("baseline", None, 1.0)] + [(j, j, s) for j in joints for s in scales] + \
+            [("all joints", "all", s) for s in scales]
+    rows = []
+    evaluations = 0
+    for label, joint, scale in cases:
+        strength = np.ones(n_act)
+        if joint == "all":
+            strength[:] = scale
+        elif joint is not None:
+            strength[joints[joint]] = scale
+        score = BallSpeedScore(ctx.sim, table, cons, fixed={"strength": strength})
+        tag = f"{label.replace(' ', '_')}-{scale:g}"
+        x, obj, summ, nfev = _optimised(score, table, args, common, tag)
+        evaluations += nfev
+        speed = summ["ball_release_speed_mps"]
+        rows.append({"joint": label, "scale": scale, "ball_speed_mps": speed,
+                     "constraint_penalty_mps": obj - (speed or 0.0), "evaluations": nfev})
+    base = rows[0]["ball_speed_mps"]
+    for r in rows:
+        r["gain_mps"] = (r["ball_speed_mps"] - base) if r["ball_speed_mps"] is not None else None
+    ranking = []
+    up, dn = max(scales), min(scales)
+    for j in list(joints) + ["all joints"]:
+        g_up = next((r["gain_mps"] for r in rows if r["joint"] == j and r["scale"] == up), None)
+        g_dn = next((r["gain_mps"] for r in rows if r["joint"] == j and r["scale"] == dn), None)
+        ranking.append({"joint": j, f"gain_at_x{up:g}_mps": g_up, f"gain_at_x{dn:g}_mps": g_dn,
+                        "spread_mps": (g_up - g_dn) if g_up is not None and g_dn is not None else None})
+    ranking[:-1] = sorted(ranking[:-1], key=lambda r: -(r["spread_mps"] or 0.0))
+    for k, r in enumerate(ranking[:-1], 1):
+        r["rank"] = k
+    top = ranking[:3]
+    head = f"re-optimised baseline {base:.2f} m/s; strength matters most at: " + ", ".join(
+        f"{r['joint']} ({r['spread_mps']:+.2f} m/s from x{dn:g} to x{up:g})" for r in top)
+    return {"inputs": [{"name": f"{j}.strength", "unit": "-", "values": scales,
+                        "generators": [int(i) for i in rows_] } for j, rows_ in joints.items()],
+            "results": {"cases": rows, "ranking": ranking,
+                        "method": (f"each case: the technique study (91 activations, Table 8.1, "
+                                   f"the 9.2.1 constraints) re-optimised with the joint's maximal "
+                                   f"torques scaled ({args.method}, {args.evaluations} evaluations, "
+                                   "from the bowler's activations); gains against the baseline "
+                                   "re-optimised with the same budget")},
+            "evaluations": evaluations, "runs": evaluations, "headline": head}
+
+
+def _floats_key(text, key):
+    from fastbowl.cli.study import _floats as f
+
+    return f(text, key)
