@@ -15,9 +15,24 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
+# The pipeline on the built-in bowler: its matched delivery (the product of `fastbowl match`),
+# a short technique optimisation (chapter 9.2.1; DEMO_EVALUATIONS simulations), the optimum
+# simulated, and one report comparing them.
+DEMO_EVALUATIONS ?= 2000
+
 demo: $(STAMP)
-	$(BIN)/fastbowl simulate --bowler felton2014 --mode angle --out demo-output/angle --plot
-	$(BIN)/fastbowl simulate --bowler felton2014 --mode torque --out demo-output/torque --plot
+	@echo "== 1/4 the matched delivery (fastbowl simulate)"
+	$(BIN)/fastbowl simulate --bowler felton2014 --mode torque --out demo-output/matched --plot
+	@echo "== 2/4 technique optimisation, $(DEMO_EVALUATIONS) simulations (fastbowl optimise technique)"
+	$(BIN)/fastbowl optimise technique --bowler felton2014 --out demo-output/technique \
+		--evaluations $(DEMO_EVALUATIONS) --seed 1 --plot
+	@echo "== 3/4 the optimised delivery (fastbowl simulate)"
+	$(BIN)/fastbowl simulate --bowler demo-output/technique/bowler.toml --mode torque \
+		--out demo-output/optimised --plot
+	@echo "== 4/4 the report (fastbowl report)"
+	$(BIN)/fastbowl report demo-output/matched demo-output/technique demo-output/optimised \
+		--out demo-output/report.html
+	@echo "report: $(CURDIR)/demo-output/report.html"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
