@@ -220,3 +220,22 @@ def test_out_is_a_folder(tmp_path, fixture_folders, capsys):
 
 def test_records_its_own_command(full_report, torque_run):
     assert f"command <code>fastbowl report {torque_run} " in full_report.read_text()
+
+
+def test_question_folder_is_reported_as_a_question(tmp_path):
+    """A `fastbowl study` folder (study.json with a `question` key) is its own kind: its
+    answer, inputs and figures, not the chapter-9 table (a hand-written fixture of the keys
+    docs/beyond-the-thesis.md documents)."""
+    d = tmp_path / "ic"
+    d.mkdir()
+    (d / "study.json").write_text(json.dumps({
+        "question": "initial-conditions", "headline": "ball speed 35.1 +- 1.3 m/s",
+        "release_rule": "landing_distance", "landing_distance_m": 12.43, "runs": 3, "samples": 1,
+        "seed": 1, "wall_time_s": 2.0, "results": {"sample": {"n": 1}},
+        "inputs": [{"name": "com_vx", "unit": "m/s", "half_range": 0.1,
+                    "distribution": "uniform [-half_range, +half_range]"}]}))
+    assert read_folder(d).kind == "question"
+    text = report(tmp_path, d)
+    assert "ball speed 35.1 +- 1.3 m/s" in text and "section 10.3" in text
+    assert "(half-range 0.1)" in text
+    assert "chapter 9 (Figures 9.1" not in text

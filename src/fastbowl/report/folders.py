@@ -2,7 +2,7 @@
 
 A folder is recognised by its files: ``summary.json`` (``fastbowl simulate``), ``determine.json``
 (``fastbowl determine``), ``match.json`` (``fastbowl match``) and ``study.json``
-(``fastbowl optimise``). A simulate folder must also hold the time series the figures are drawn
+(``fastbowl optimise``; with a ``question`` key, ``fastbowl study``). A simulate folder must also hold the time series the figures are drawn
 from. Everything is checked here, before anything is drawn or written, and a bad folder is an
 ``InputError`` naming the folder and the missing or broken file.
 """
@@ -157,6 +157,8 @@ def read_folder(path: str | Path) -> OutputFolder:
         raise InputError(str(folder), None, "not a fastbowl output folder: it holds none of "
                          + ", ".join(KIND_FILES.values()))
     out = OutputFolder(path=folder, kind=kind, data=_read_json(folder, KIND_FILES[kind]))
+    if kind == "study" and "question" in out.data:
+        out.kind = "question"   # fastbowl study (section 10.3) writes study.json too
     if (folder / "summary.json").is_file():
         summary = out.data if kind == "simulate" else _read_json(folder, "summary.json")
         if "mode" not in summary:

@@ -194,7 +194,7 @@ def provenance_html(f: OutputFolder) -> str:
 
 
 def _kind_file(f: OutputFolder) -> str:
-    return KIND_FILES[f.kind]
+    return KIND_FILES["study" if f.kind == "question" else f.kind]
 
 
 # ---- the page ------------------------------------------------------------------------------------

@@ -308,8 +308,43 @@ def study_section(f: OutputFolder, anim_id: str) -> str:
                                  "command_line", "bowler_sha256", "date"})
 
 
+QUESTION_FIGURES = {
+    "initial_conditions.png": "local sensitivities and the sampled ball speed (section 10.3)",
+    "activation_noise.png": "ball speed under activation noise; robust vs nominal optimum",
+    "strength.png": "ball speed gain per joint's strength, technique re-optimised",
+    "segments.png": "ball speed per 1 % change of segment parameters",
+    "com_direction.png": "front knee and ball speed against the COM velocity direction at FFC",
+}
+
+
+def question_section(f: OutputFolder, anim_id: str) -> str:
+    """A ``fastbowl study`` folder (the thesis's section-10.3 questions, docs/beyond-the-thesis.md)."""
+    d = f.data
+    rows = [["question", esc(d.get("question"))], ["answer", esc(d.get("headline") or NOT_RECORDED)],
+            ["release rule", esc(d.get("release_rule"))],
+            ["landing distance (m)", fmt(d.get("landing_distance_m"), 2)],
+            ["runs", fmt(d.get("runs"))], ["samples", fmt(d.get("samples"))],
+            ["wall time (s)", fmt(d.get("wall_time_s"), 0)]]
+    out = ("<h3>The question (thesis section 10.3; not answered by the thesis)</h3>"
+           + table(["", ""], rows))
+    inputs = d.get("inputs") or []
+    if isinstance(inputs, list) and inputs:
+        out += "<h3>Inputs varied</h3>" + table(
+            ["input", "unit", "range or distribution"],
+            [[esc(i.get("name")), esc(i.get("unit")),
+              esc(" ".join(str(v) for v in (i.get("distribution") or i.get("change"),
+                                            f"(half-range {i['half_range']:g})"
+                                            if isinstance(i.get("half_range"), (int, float)) else None,
+                                            i.get("values")) if v is not None))]
+             for i in inputs if isinstance(i, dict)])
+    out += _extra_figures(f, anim_id, QUESTION_FIGURES)
+    return out + _other_keys(d, {"question", "headline", "release_rule", "landing_distance_m",
+                                 "runs", "samples", "wall_time_s", "inputs", "fastbowl_version",
+                                 "bowler", "bowler_sha256", "command", "seed"})
+
+
 SECTIONS = {"simulate": simulate_section, "determine": determine_section, "match": match_section,
-            "study": study_section}
+            "study": study_section, "question": question_section}
 
 
 # ---- several folders ----------------------------------------------------------------------------

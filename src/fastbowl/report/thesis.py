@@ -72,6 +72,7 @@ CHAPTERS = {
     "determine": "chapter 7 (Tables 7.2, 7.4; Figures 7.3-7.5)",
     "match": "chapter 8 (Tables 8.3, 8.4; Figures 8.5-8.11)",
     "study": "chapter 9 (Figures 9.1-9.5, 9.14, 9.15; Table 9.1)",
+    "question": "section 10.3 (future applications; no thesis figures)",
 }
 
 #: The matched delivery (trial 1) of the thesis's bowler, shown beside a simulate run of felton2014:
