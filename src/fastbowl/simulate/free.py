@@ -451,20 +451,16 @@ def free_system(ft, w, x0, ball_on, contact_on):
         _free_point_force(F, Jp, pi_, r1, r2, ft.sc_i[2], fx, fy)
         _free_point_force(F, Jp, pi_, r1, r2, ft.sc_i[3], -fx, -fy)
 
-    # foot-ground contact (fastbowl.forces.contact)
-    cpar = ft.contact_par
-    for i in range(L.N_CONTACT):
-        w.grf[i, 0] = 0.0
-        w.grf[i, 1] = 0.0
-        if not contact_on:
-            continue
-        p = ft.contact_pt[i]
-        on, rx, ry = contact_force(cpar[i, 0], cpar[i, 1], cpar[i, 2], cpar[i, 3], cpar[i, 4],
-                                   pos[p, 0], pos[p, 1], vel[p, 0], vel[p, 1], x0[i])
-        if on:
-            w.grf[i, 0] = rx
-            w.grf[i, 1] = ry
-            _free_point_force(F, Jp, pi_, r1, r2, p, rx, ry)
+    # foot-ground contact (fastbowl.forces.contact): the forces into w.grf, then applied
+    if contact_on:
+        _contact_forces(ft, w, x0)
+        for i in range(L.N_CONTACT):
+            if w.grf[i, 0] != 0.0 or w.grf[i, 1] != 0.0:
+                _free_point_force(F, Jp, pi_, r1, r2, ft.contact_pt[i], w.grf[i, 0], w.grf[i, 1])
+    else:
+        for i in range(L.N_CONTACT):
+            w.grf[i, 0] = 0.0
+            w.grf[i, 1] = 0.0
 
     # joint torques: T^T tau (a driven joint's torque acts on q3 through its trunk function)
     for j in range(L.N_JOINTS):
@@ -476,26 +472,36 @@ def free_system(ft, w, x0, ball_on, contact_on):
 
 
 
-@njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
-def free_kinematics(ft, w, x0, contact_on):
-    """free_system's kinematics (angles, positions, velocities) and its contact forces into w
-    (w.grf; fastbowl.forces.contact), without the Jacobians, M_r and F_r: what an observation of
-    the state reads. Equal bit for bit to free_system's (the same code, _free_kinematics)."""
-    _free_kinematics(ft, w, False)
+@njit(cache=True, inline="always")
+def _contact_forces(ft, w, x0):
+    """Each contact point's ground reaction (fastbowl.forces.contact) into w.grf, from the
+    kinematics in w and the touchdown positions x0 (0 where the point is not in contact)."""
     cpar = ft.contact_par
     pos = w.pos
     vel = w.vel
     for i in range(L.N_CONTACT):
         w.grf[i, 0] = 0.0
         w.grf[i, 1] = 0.0
-        if not contact_on:
-            continue
         p = ft.contact_pt[i]
         on, rx, ry = contact_force(cpar[i, 0], cpar[i, 1], cpar[i, 2], cpar[i, 3], cpar[i, 4],
                                    pos[p, 0], pos[p, 1], vel[p, 0], vel[p, 1], x0[i])
         if on:
             w.grf[i, 0] = rx
             w.grf[i, 1] = ry
+
+
+@njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
+def free_kinematics(ft, w, x0, contact_on):
+    """free_system's kinematics (angles, positions, velocities) and its contact forces into w
+    (w.grf; fastbowl.forces.contact), without the Jacobians, M_r and F_r: what an observation of
+    the state reads. Equal bit for bit to free_system's (the same code, _free_kinematics)."""
+    _free_kinematics(ft, w, False)
+    if contact_on:
+        _contact_forces(ft, w, x0)
+    else:
+        for i in range(L.N_CONTACT):
+            w.grf[i, 0] = 0.0
+            w.grf[i, 1] = 0.0
 
 
 def full_from_free(ft_all, w):
