@@ -1,4 +1,5 @@
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -24,9 +25,10 @@ def thesis_table():
 
 
 #: eq 6.17 as printed (Appendix 11): spring, damping, limit magnitude, rate and location, rest
-THESIS_ELBOW = {"bowling_elbow_k_es": 193.0, "bowling_elbow_k_ed": 0.39, "bowling_elbow_p1": 20.0,
-                "bowling_elbow_p2": 30.0, "bowling_elbow_p3": 0.24,
-                "bowling_elbow_natural_angle": 0.03}
+#: (the printed passive values of tests/data/felton2014_pre_match.toml)
+THESIS_ELBOW = {k: v for k, v in tomllib.loads(
+    (Path(__file__).resolve().parents[1] / "data" / "felton2014_pre_match.toml").read_text()
+)["passive"].items() if k.startswith("bowling_elbow_")}
 
 
 @pytest.fixture(scope="session")

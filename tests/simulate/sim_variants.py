@@ -1,6 +1,8 @@
 """Modified copies of a bowler for physical checks."""
 
 import copy
+import tomllib
+from pathlib import Path
 
 from fastbowl.bowler import Bowler, validate
 
@@ -38,36 +40,21 @@ def constant_trunk_functions(data):
         f["b"] = [0.0] * len(f["b"])
 
 
-#: the built-in bowler's values before `fastbowl match` moved them inside section 8.2 (docs/match.md):
-#: the Appendix 9/11 initial state and the first-guess stand-in lines (tools/standin_trunk_functions.py)
-PRE_MATCH_INITIAL = {"com_velocity": [5.28, -1.41], "trunk_angle": 1.633628,
-                     "trunk_angular_velocity": -3.979351,
-                     "joints": {"front_ankle": (-0.584685, 1.832596),
-                                "front_knee": (0.165806, -3.368485),
-                                "front_hip": (0.890118, 2.443461)}}
-PRE_MATCH_BEFORE_TRUNK = {
-    "pelvis_orientation": (-0.7549372283381922, [-1.6212483882769122, 0.3431515917427328, 1.0086376178719547e-13],
-        [0.9360281933933972, 0.19811866386615795, -0.048450735459117975]),
-    "shoulder_orientation": (0.7985704596382831, [1.731551552049068, -0.3664982340565249, -7.355227538141662e-14],
-        [-0.9997117546901299, -0.21159785409052512, 0.051747126960190126]),
-    "pelvis_length": (0.15773584905648333, [-0.09539480379002865, 0.02019115577932831, -1.4536982728685643e-14],
-        [0.05507621564767735, 0.0116573692243543, -0.002850857669952456]),
-    "shoulder_length": (0.33773584905638926, [-0.09539480378996434, 0.020191155779363992, -2.499736528882579e-14],
-        [0.055076215647805106, 0.011657369224306352, -0.002850857669954385]),
-    "trunk_head_length": (0.8778301886781497, [-0.07035366779444054, 0.014890977387633227, -1.2986833830552769e-13],
-        [0.040618709041529935, 0.008597309802429318, -0.002102507531607045]),
-}
+#: the built-in bowler's values before `fastbowl match` moved them inside section 8.2 (docs/match.md)
+PRE_MATCH_FILE = Path(__file__).resolve().parents[1] / "data" / "felton2014_pre_match.toml"
+PRE_MATCH = tomllib.loads(PRE_MATCH_FILE.read_text())
 
 
 def pre_match(data):
     """Put back the values the match moved that set the FFC posture: the printed initial state
     and the first-guess trunk functions."""
     ini = data["initial"]
-    ini["com_velocity"] = list(PRE_MATCH_INITIAL["com_velocity"])
-    ini["trunk_angle"] = PRE_MATCH_INITIAL["trunk_angle"]
-    ini["trunk_angular_velocity"] = PRE_MATCH_INITIAL["trunk_angular_velocity"]
-    for j, (a, w) in PRE_MATCH_INITIAL["joints"].items():
-        ini["joints"][j]["angle"], ini["joints"][j]["velocity"] = a, w
-    for name, (a0, a, b) in PRE_MATCH_BEFORE_TRUNK.items():
+    pre = PRE_MATCH["initial"]
+    ini["com_velocity"] = list(pre["com_velocity"])
+    ini["trunk_angle"] = pre["trunk_angle"]
+    ini["trunk_angular_velocity"] = pre["trunk_angular_velocity"]
+    for j, v in pre["joints"].items():
+        ini["joints"][j]["angle"], ini["joints"][j]["velocity"] = v["angle"], v["velocity"]
+    for name, f in PRE_MATCH["trunk_functions"].items():
         tf = data["trunk_functions"][name]
-        tf["a0"], tf["a"], tf["b"] = a0, list(a), list(b)
+        tf["a0"], tf["a"], tf["b"] = f["a0"], list(f["a"]), list(f["b"])

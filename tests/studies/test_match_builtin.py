@@ -9,6 +9,8 @@ bowler file that moves the matched trial shows here."""
 from __future__ import annotations
 
 import math
+import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,29 +25,14 @@ from fastbowl.simulate.simulator import ACT_COLUMNS
 
 from test_match import TARGETS
 
-#: the bowler before the match (commit "Built-in bowler before the re-match"): the first-guess
-#: stand-in lines of tools/standin_trunk_functions.py (a0, a, b), the release angle, the
-#: Appendix 11 initial state and passive values
-BEFORE_TRUNK = {
-    "pelvis_orientation": (-0.7549372283381922, [-1.6212483882769122, 0.3431515917427328, 1.0086376178719547e-13],
-        [0.9360281933933972, 0.19811866386615795, -0.048450735459117975]),
-    "shoulder_orientation": (0.7985704596382831, [1.731551552049068, -0.3664982340565249, -7.355227538141662e-14],
-        [-0.9997117546901299, -0.21159785409052512, 0.051747126960190126]),
-    "pelvis_length": (0.15773584905648333, [-0.09539480379002865, 0.02019115577932831, -1.4536982728685643e-14],
-        [0.05507621564767735, 0.0116573692243543, -0.002850857669952456]),
-    "shoulder_length": (0.33773584905638926, [-0.09539480378996434, 0.020191155779363992, -2.499736528882579e-14],
-        [0.055076215647805106, 0.011657369224306352, -0.002850857669954385]),
-    "trunk_head_length": (0.8778301886781497, [-0.07035366779444054, 0.014890977387633227, -1.2986833830552769e-13],
-        [0.040618709041529935, 0.008597309802429318, -0.002102507531607045]),
-}
-BEFORE_RELEASE = 2.6179938779914944
-BEFORE_INITIAL = {"com_velocity": (5.28, -1.41), "trunk_angle": 1.633628,
-                  "trunk_angular_velocity": -3.979351}
-BEFORE_JOINTS = {"front_ankle": (-0.584685, 1.832596), "front_knee": (0.165806, -3.368485),
-                 "front_hip": (0.890118, 2.443461)}
-BEFORE_PASSIVE = {"front_mtp_stiffness": 95868.0, "bowling_elbow_k_es": 193.0,
-                  "bowling_elbow_k_ed": 0.39, "bowling_elbow_p1": 20.0, "bowling_elbow_p2": 30.0,
-                  "bowling_elbow_p3": 0.24, "bowling_elbow_natural_angle": 0.03}
+#: the bowler before the match (docs/match.md): first-guess stand-in trunk functions, release
+#: angle, the Appendix 11 initial state and passive values (one file, read by the tests that need it)
+PRE = tomllib.loads((Path(__file__).resolve().parents[1] / "data" / "felton2014_pre_match.toml").read_text())
+BEFORE_TRUNK = {k: (f["a0"], f["a"], f["b"]) for k, f in PRE["trunk_functions"].items()}
+BEFORE_RELEASE = PRE["release"]["shoulder_angle"]
+BEFORE_INITIAL = PRE["initial"]
+BEFORE_JOINTS = {j: (v["angle"], v["velocity"]) for j, v in PRE["initial"]["joints"].items()}
+BEFORE_PASSIVE = PRE["passive"]
 #: the match's figures (fastbowl match --targets, docs/match.md)
 MATCHED = {"ball_speed": 35.36451, "landing": 12.43473, "com_release": (2.987882, 0.500807),
            "score": 0.23682, "mtp_first_s": 0.0003, "heel_first_s": 0.0023}
