@@ -29,6 +29,21 @@ STICK = (
 BOWLING = {("bowling_shoulder", "bowling_elbow", "bowling_wrist", "bowling_hand_end")}
 
 
+def finish_grf(fig, axes, path, title: str = "front foot", suptitle: str | None = None) -> None:
+    """Label a (horizontal, vertical) pair of front-foot force axes (time ms, N), legend on the
+    second, and save the figure to ``path``."""
+    for ax, comp in zip(axes, ("horizontal", "vertical")):
+        ax.set_title(f"{title} {comp} force", fontsize=10)
+        ax.set_xlabel("time (ms)")
+        ax.set_ylabel("N")
+    axes[1].legend(fontsize=8)
+    if suptitle:
+        fig.suptitle(suptitle, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    _plt().close(fig)
+
+
 def _plt():
     import matplotlib
 
@@ -127,13 +142,7 @@ def ground_reaction(result, path: Path) -> None:
         for name, style in (("front_toe", ":"), ("front_mtp", "--"), ("front_heel", "-.")):
             ax.plot(t, result.grf[name][:n_end, k], style, lw=1, label=name.replace("front_", ""))
         ax.plot(t, result.grf["front_total"][:n_end, k], "k-", lw=1.8, label="total")
-        ax.set_title(f"front foot {comp} force", fontsize=10)
-        ax.set_xlabel("time (ms)")
-        ax.set_ylabel("N")
-    axes[1].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    finish_grf(fig, axes, path)
 
 
 def activations(result, path: Path) -> None:
@@ -232,14 +241,7 @@ def compare_ground_reaction(results, labels, path) -> None:
         t = 1000 * r.time[:n_end]
         for k, ax in enumerate(axes):
             ax.plot(t, r.grf["front_total"][:n_end, k], ls, color=c, lw=1.4, label=lab)
-    for ax, comp in zip(axes, ("horizontal", "vertical")):
-        ax.set_title(f"front foot {comp} force", fontsize=10)
-        ax.set_xlabel("time (ms)")
-        ax.set_ylabel("N")
-    axes[1].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    finish_grf(fig, axes, path)
 
 
 def runup_curve(com_vx, ball_speed, path, optimum=None, thesis_optimum=None) -> None:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fastbowl.report.figures import BOWLING, STICK, _end_index, _plt
+from fastbowl.report.figures import BOWLING, STICK, _end_index, _plt, finish_grf
 
 SIM = dict(color="tab:blue", lw=1.5, label="simulated")
 REC = dict(color="k", lw=1.2, ls="--", label="recorded")
@@ -168,14 +168,7 @@ def ground_reaction(result, recorded, path: Path) -> None:
         ax.plot(t, f[:, k], **SIM)
         if rec is not None:
             ax.plot(1000 * rec["time"], rec[("fx", "fy")[k]], **REC)
-        ax.set_title(f"front foot {name} force", fontsize=10)
-        ax.set_xlabel("time (ms)")
-        ax.set_ylabel("N")
-    axes[1].legend(fontsize=8)
-    fig.suptitle("Figure 8.11 layout", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    finish_grf(fig, axes, path, suptitle="Figure 8.11 layout")
 
 
 def write_match_figures(folder: Path, result, recorded=None) -> list[Path]:

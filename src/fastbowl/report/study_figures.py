@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fastbowl.report.figures import _draw, _end_index, _plt
+from fastbowl.report.figures import _draw, _end_index, _plt, finish_grf
 
 #: the torque-driven joints of Figures 9.1-9.3
 JOINTS = ("front_ankle", "front_knee", "front_hip", "back_hip", "front_shoulder",
@@ -71,14 +71,7 @@ def ground_reaction(path, base, opt):
         n = _end_index(r)
         for k, ax in enumerate(axes):
             ax.plot(1000 * r.time[:n], r.grf["front_total"][:n, k], style, lw=1.4, label=label)
-    for ax, comp in zip(axes, ("horizontal", "vertical")):
-        ax.set_title(f"Figure 9.4 - front foot {comp} force", fontsize=10)
-        ax.set_xlabel("time (ms)")
-        ax.set_ylabel("N")
-    axes[1].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    finish_grf(fig, axes, path, title="Figure 9.4 - front foot")
 
 
 def _strip(axes_row, r, frames):
