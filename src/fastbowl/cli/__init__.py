@@ -31,6 +31,7 @@ COMMAND_MODULES = (
     "match",
     "optimise",
     "determine",
+    "export",
 )
 
 

@@ -190,3 +190,27 @@ def format_table(c: dict) -> str:
                  f"{100 * c['tolerance']:g} % of its peak; "
                  f"{'PASSED' if c['passed'] else 'FAILED'}")
     return "\n".join(lines)
+
+
+def run_id_tool(d, folder) -> dict:
+    """OpenSim's InverseDynamicsTool on setup_id.xml (run in ``folder``, as the GUI or
+    ``opensim-cmd run-tool`` would): per joint, the RMS difference from fastbowl's torques as %
+    of the peak. The tool differentiates motion.mot's samples itself (splines), so these figures
+    measure that differentiation at the export's sample interval as much as the mechanics."""
+    import contextlib
+
+    osim = X.require_opensim()
+    folder = Path(folder).resolve()
+    with contextlib.chdir(folder):
+        osim.InverseDynamicsTool(str(folder / "setup_id.xml")).run()
+    cols, data, _deg = read_mot(folder / "id_results" / "inverse_dynamics.sto")
+    if data.shape[0] != d.time.size or np.max(np.abs(data[:, 0] - d.time)) > 1e-6:
+        raise ValueError("the tool's output times differ from the export's samples")
+    out = {}
+    for j, name in enumerate(L.JOINTS):
+        col = cols.index(f"{name}_moment")
+        fb = d.torques[:, j]
+        diff = data[:, col] - fb
+        out[name] = 100.0 * float(np.sqrt(np.mean(diff * diff))) / float(np.max(np.abs(fb)))
+    out["columns"] = cols[1:]
+    return out

@@ -60,6 +60,7 @@ def require_opensim():
     except ImportError:
         raise InputError(None, "opensim", "the opensim package is not installed: "
                          "pip install 'fastbowl[opensim]' (opensim 4.6, Python 3.11)") from None
+    opensim.Logger.setLevelString("warn")   # its [info] lines would bury fastbowl's output
     return opensim
 
 

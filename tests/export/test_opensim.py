@@ -1,0 +1,163 @@
+"""The OpenSim bridge (docs/opensim.md): the matched delivery exported, loaded in opensim 4.6, its
+markers equal to points.csv, and OpenSim's own inverse dynamics (Simbody) agreeing with fastbowl's
+joint torques, spring forces and zero root forces -- an independent check of the mechanics.
+
+Skipped when the opensim package is missing (pip install 'fastbowl[opensim]'); with
+FASTBOWL_REQUIRE_OPENSIM=1 (set by .ci/run, which installs it) a missing opensim is a failure.
+"""
+
+import os
+import re
+import shutil
+
+import numpy as np
+import pytest
+
+try:
+    import opensim as osim
+except ImportError:  # pragma: no cover - the skip/fail below reports it
+    osim = None
+
+from fastbowl.cli import main
+from fastbowl.export import check as C
+from fastbowl.export import opensim as X
+from fastbowl.export.delivery import delivery_from_run
+from fastbowl.model import layout as L
+
+pytestmark = pytest.mark.slow
+
+FILES = ("model.osim", "motion.mot", "external_loads.xml", "grf.mot", "setup_id.xml",
+         "markers.trc", "README.md")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _need_opensim():
+    if osim is None:
+        reason = "the opensim package is not installed (pip install 'fastbowl[opensim]')"
+        if os.environ.get("FASTBOWL_REQUIRE_OPENSIM") == "1":
+            pytest.fail(reason + " - FASTBOWL_REQUIRE_OPENSIM=1 requires it")
+        pytest.skip(reason)
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    """The matched delivery as `fastbowl simulate` writes it."""
+    out = tmp_path_factory.mktemp("export") / "matched"
+    assert main(["simulate", "--bowler", "felton2014", "--mode", "torque", "--out", str(out)]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def exported(run_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("export") / "opensim"
+    assert main(["export", "opensim", str(run_dir), "--out", str(out)]) == 0
+    d = delivery_from_run(run_dir)
+    return d, out
+
+
+@pytest.fixture(scope="module")
+def checked(exported):
+    d, out = exported
+    return C.compare(d, out)
+
+
+def test_files_and_model_load(exported):
+    d, out = exported
+    for f in FILES:
+        assert (out / f).is_file(), f
+    m = osim.Model(str(out / "model.osim"))
+    m.initSystem()
+    cs = m.getCoordinateSet()
+    assert sorted(cs.get(i).getName() for i in range(cs.getSize())) == sorted(X.COORDINATES)
+    ms = m.getMarkerSet()
+    assert sorted(ms.get(i).getName() for i in range(ms.getSize())) == \
+        sorted(n for n, _ in L.PUBLIC_POINTS)
+    # mass of the bowler as fastbowl's kernel tables hold it
+    total = sum(m.getBodySet().get(i).getMass() for i in range(m.getBodySet().getSize()))
+    assert total == pytest.approx(d.model.total_mass, rel=1e-12)
+    # every fastbowl joint is a joint of the same name with the coordinate of that name
+    for j in L.JOINTS:
+        assert m.getJointSet().get(j).get_coordinates(0).getName() == j
+
+
+def test_markers_from_motion_equal_points(checked):
+    assert checked["marker_max_diff_m"] <= 1e-6
+    assert checked["com_max_diff_m"] <= 1e-6
+
+
+def test_inverse_dynamics_agrees(checked):
+    """OpenSim's generalised forces: every joint torque (driving torques for the driven joints),
+    wobbling spring and grip force within 0.5 % RMS of its peak, root residuals likewise."""
+    bad = [r for r in checked["rows"] if not r["ok"]]
+    assert not bad, C.format_table(checked)
+    kinds = {r["kind"] for r in checked["rows"]}
+    assert kinds == {"joint torque", "driving torque", "wobbling spring", "grip spring",
+                     "root residual"}
+    assert len(checked["rows"]) == L.N_JOINTS + (L.JOINT0 - 3) + 3
+    assert checked["passed"]
+
+
+def test_trc_holds_the_points(exported):
+    d, out = exported
+    table = osim.TimeSeriesTableVec3(str(out / "markers.trc"))
+    labels = list(table.getColumnLabels())
+    assert table.getNumRows() == d.time.size
+    worst = 0.0
+    for k, name in enumerate(labels):
+        col = table.getDependentColumnAtIndex(k)
+        xy = np.array([[col[i].get(0), col[i].get(1)] for i in range(table.getNumRows())])
+        worst = max(worst, float(np.max(np.abs(xy - d.points[name]))))
+    assert worst <= 1e-6
+
+
+def test_id_tool_runs_on_setup(exported, tmp_path):
+    """OpenSim's InverseDynamicsTool on setup_id.xml: it loads every file and writes a moment or
+    force for every coordinate (its figures, which include its own differentiation of the
+    samples, are in docs/opensim.md; the check above is the exact one)."""
+    d, out = exported
+    work = tmp_path / "tool"
+    shutil.copytree(out, work)
+    r = C.run_id_tool(d, work)
+    names = {re.sub(r"_(moment|force)$", "", c) for c in r["columns"]}
+    assert names == set(X.COORDINATES)
+    assert all(np.isfinite(r[j]) for j in L.JOINTS)
+
+
+def test_check_fails_on_a_wrong_model(exported, tmp_path):
+    """The check can fail: the trunk+head 10 % heavier in model.osim is caught (its weight in the root residual, its
+    inertia in the joint torques; the whole-body COM moves)."""
+    d, out = exported
+    bad = tmp_path / "bad"
+    shutil.copytree(out, bad)
+    text = (bad / "model.osim").read_text()
+    m = re.search(r'(<Body name="trunk_head">.*?<mass>)([^<]+)(</mass>)', text, re.S)
+    text = text[:m.start(2)] + repr(float(m.group(2)) * 1.1) + text[m.end(2):]
+    (bad / "model.osim").write_text(text)
+    c = C.compare(d, bad)
+    assert not c["passed"]
+    failed = {r["coordinate"] for r in c["rows"] if not r["ok"]}
+    print(sorted(failed))
+    assert "toe_y" in failed and c["com_max_diff_m"] > 1e-6, failed
+
+
+def test_cli_check_angle_mode(tmp_path, capsys):
+    """`fastbowl export opensim --bowler B --mode angle --check`: every joint driven."""
+    out = tmp_path / "angle"
+    rc = main(["export", "opensim", "--bowler", "felton2014", "--mode", "angle", "--out", str(out),
+               "--check"])
+    text = capsys.readouterr().out
+    assert rc == 0, text
+    assert "PASSED" in text
+    assert text.count("driving torque") == L.N_JOINTS
+
+
+def test_cli_bad_input(tmp_path, capsys):
+    out = tmp_path / "x"
+    assert main(["export", "opensim", str(tmp_path / "missing"), "--out", str(out)]) == 2
+    assert main(["export", "opensim", "--out", str(out)]) == 2
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["export", "opensim", str(empty), "--out", str(out)]) == 2
+    assert not out.exists()
+    err = capsys.readouterr().err
+    assert "no such run folder" in err and "bowler.toml" in err
