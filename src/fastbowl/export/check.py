@@ -183,7 +183,7 @@ def format_table(c: dict) -> str:
                      f"{r['rms_diff']:>10.3g} {r['max_diff']:>10.3g} "
                      f"{r['rms_percent_of_peak']:>9.2g}  {'yes' if r['ok'] else 'NO'}"
                      f"   [{r['unit']}]")
-    lines.append(f"markers from motion.mot vs points.csv: max {c['marker_max_diff_m']:.3g} m "
+    lines.append(f"markers from motion.mot vs fastbowl's points: max {c['marker_max_diff_m']:.3g} m "
                  f"(limit {MARKER_TOL_M:g}); whole-body COM: "
                  f"{'-' if c['com_max_diff_m'] is None else format(c['com_max_diff_m'], '.3g')} m")
     lines.append(f"{c['samples']} samples; every row: RMS difference <= "

@@ -436,9 +436,12 @@ The planar model lies in OpenSim's X-Y plane (X the run-up direction, Y up, SI u
 | markers.trc | fastbowl's named points, for OpenSim's Inverse Kinematics |
 
 In the OpenSim GUI: File > Open Model... `model.osim`; File > Load Motion... `motion.mot`, then
-play or scrub it. Inverse dynamics: Tools > Inverse Dynamics... > Load... `setup_id.xml` > Run
-(or `opensim-cmd run-tool setup_id.xml`). Inverse kinematics: Tools > Inverse Kinematics...
-with `markers.trc` (weight the markers as you like).
+play or scrub it. Inverse dynamics: Tools > Inverse Dynamics... > Load... `setup_id.xml` > Run;
+from Python, in this folder (its paths are relative to it):
+`opensim.InverseDynamicsTool("setup_id.xml").run()` (with a full OpenSim install:
+`opensim-cmd run-tool setup_id.xml`). The tool differentiates motion.mot's samples itself; the
+exact check (fastbowl's own speeds and accelerations) is `fastbowl export opensim ... --check`.
+Inverse kinematics: Tools > Inverse Kinematics... with `markers.trc` (a task per marker).
 
 Coordinates: `trunk` is fastbowl's trunk angle q3, `hip_centre_x/y` the hip centre's position;
 each joint coordinate is fastbowl's joint coordinate of the same name (the sense its joint torques
