@@ -161,3 +161,42 @@ def test_cli_bad_input(tmp_path, capsys):
     assert not out.exists()
     err = capsys.readouterr().err
     assert "no such run folder" in err and "bowler.toml" in err
+
+
+def test_coupler_splines_follow_the_trunk_functions(exported):
+    """The coupler constraints (the GUI's and IK's assembly) give the extra coordinates of
+    motion.mot from its trunk angle."""
+    d, out = exported
+    m = osim.Model(str(out / "model.osim"))
+    m.initSystem()
+    cols, data, _deg = C.read_mot(out / "motion.mot")
+    q3 = np.radians(data[:, cols.index("trunk")])
+    cset = m.getConstraintSet()
+    assert cset.getSize() == len(X.AUX)
+    worst = 0.0
+    for k in range(cset.getSize()):
+        cc = osim.CoordinateCouplerConstraint.safeDownCast(cset.get(k))
+        name = cc.getDependentCoordinateName()
+        f = cc.getFunction()
+        want = data[:, cols.index(name)]
+        if X.AUX[name][2]:
+            want = np.radians(want)
+        got = np.array([f.calcValue(osim.Vector(1, float(x))) for x in q3])
+        worst = max(worst, float(np.max(np.abs(got - want))))
+    assert worst <= 1e-6
+
+
+def test_unreproducible_run_is_refused(run_dir, tmp_path, capsys):
+    """A folder whose bowler and options do not give its points.csv back: exit 2, no output."""
+    import json
+
+    bad = tmp_path / "run"
+    shutil.copytree(run_dir, bad)
+    s = json.loads((bad / "summary.json").read_text())
+    s["mode"] = "angle"
+    s.pop("integrator")
+    (bad / "summary.json").write_text(json.dumps(s))
+    out = tmp_path / "out"
+    assert main(["export", "opensim", str(bad), "--out", str(out)]) == 2
+    assert not out.exists()
+    assert "not reproduced" in capsys.readouterr().err

@@ -51,6 +51,10 @@ ROTATIONAL = {"trunk", *L.JOINTS, "wc_rot", "wd_rot", "we_rot", "wk_rot", "wl_ro
 CONTACT_BODY = {"front_toe": "front_toes", "front_mtp": "front_toes", "front_heel": "front_foot",
                 "back_toe": "back_toes", "back_mtp": "back_foot", "back_heel": "back_foot"}
 GRIP_LOADS = ("grip_on_ball", "grip_on_hand")
+#: the coupler constraints' polynomials: degree and the margin (rad) around the run's trunk range
+#: they are fitted over (measured on the matched delivery: within 3e-13 of the functions there)
+COUPLER_DEGREE = 16
+COUPLER_MARGIN = 0.5
 
 
 def require_opensim():
@@ -171,19 +175,11 @@ def joint_name(spec: BodySpec) -> str:
     return f"{spec.name}_joint"
 
 
-def aux_scale(name, bowler) -> float:
-    from fastbowl.model.build import _lengths
-
-    return _scale(AUX[name][1], _lengths(bowler))
-
-
 def _mass(model, key):
     """(mass, inertia) of a layout body (table, name), as the run's kernel tables hold them."""
     kd = model.kd
-    for i, (name, table, _pt, _ang) in enumerate(L.BODIES):
-        if (table, name) == key or (table == "ball" and key[0] == "ball"):
-            return float(kd.body_mass[i]), float(kd.body_inertia[i])
-    raise KeyError(key)
+    i = [(table, name) for name, table, _pt, _ang in L.BODIES].index(key)
+    return float(kd.body_mass[i]), float(kd.body_inertia[i])
 
 
 def build_osim(d, name: str = "fastbowl"):
@@ -194,8 +190,8 @@ def build_osim(d, name: str = "fastbowl"):
     m.set_credits("fastbowl (Felton 2014 planar model), docs/opensim.md")
     m.setGravity(osim.Vec3(0.0, float(d.model.kd.gravity), 0.0))   # kd.gravity < 0 (y up)
     bodies = {"ground": m.getGround()}
-    q0 = osim_coordinates(d)[0]
-    qmin, qmax = osim_coordinates(d).min(0), osim_coordinates(d).max(0)
+    qall = osim_coordinates(d)
+    q0, qmin, qmax = qall[0], qall.min(0), qall.max(0)
     index = {c: i for i, c in enumerate(COORDINATES)}
     for spec in body_specs(d.bowler):
         mass, inertia = (0.0, 0.0) if spec.mass_of is None else _mass(d.model, spec.mass_of)
@@ -238,23 +234,25 @@ def build_osim(d, name: str = "fastbowl"):
             c.setDefaultClamped(False)
         for mk, xy in spec.markers:
             m.addMarker(osim.Marker(mk, b, osim.Vec3(xy[0], xy[1], 0.0)))
-    # the extra coordinates follow the trunk angle (for assembly in the GUI and IK)
+    # the extra coordinates follow the trunk angle (for assembly in the GUI and IK): a polynomial
+    # fit of each function over the run's trunk range +- COUPLER_MARGIN (OpenSim writes a
+    # PolynomialFunction's coefficients in full precision, a spline's knots with 6 digits)
+    from numpy.polynomial import Polynomial
+
     q3 = d.q[:, L.CI["trunk"]]
-    lo, hi = float(q3.min()) - 0.5, float(q3.max()) + 0.5
-    grid = np.linspace(lo, hi, 201)
+    grid = np.linspace(float(q3.min()) - COUPLER_MARGIN, float(q3.max()) + COUPLER_MARGIN, 2001)
     fv = trunk_functions(d, grid)
+    lens = _lens(d)
     for a, (func, spec_s, _rot) in AUX.items():
-        spl = osim.SimmSpline()
-        vals = _scale(spec_s, _lens(d)) * fv[L.FI[func]]
-        for x, y in zip(grid, vals):
-            spl.addPoint(float(x), float(y))
+        vals = _scale(spec_s, lens) * fv[L.FI[func]]
+        coef = Polynomial.fit(grid, vals, COUPLER_DEGREE).convert().coef[::-1]
         cc = osim.CoordinateCouplerConstraint()
         cc.setName(f"{a}_follows_trunk")
         names = osim.ArrayStr()
         names.append("trunk")
         cc.setIndependentCoordinateNames(names)
         cc.setDependentCoordinateName(a)
-        cc.setFunction(spl)
+        cc.setFunction(osim.PolynomialFunction(osim.Vector([float(c) for c in coef])))
         m.addConstraint(cc)
     m.finalizeConnections()
     return m
@@ -267,13 +265,18 @@ def _lens(d):
 
 
 def trunk_functions(d, q3):
-    """The run's trunk functions at q3 values (value only; [function, len(q3)])."""
-    kd = d.model.kd
-    x = np.asarray(q3, dtype=float)
-    n = np.arange(1, kd.f_a.shape[1] + 1)
-    nw = n[None, :, None] * kd.f_omega[:, None, None]
-    return (kd.f_a0 + kd.f_offset)[:, None] + (kd.f_a[..., None] * np.cos(nw * x)
-                                               + kd.f_b[..., None] * np.sin(nw * x)).sum(1)
+    """The run's trunk functions at q3 values, [function, len(q3)] (the kernel's Fourier series,
+    fastbowl.simulate.kinematics.trunk_functions)."""
+    from fastbowl.simulate.kinematics import trunk_functions as tf
+
+    x = np.atleast_1d(np.asarray(q3, dtype=float))
+    nf = len(L.FUNCS)
+    out = np.zeros((nf, x.size))
+    fv, fd, fdd = np.zeros(nf), np.zeros(nf), np.zeros(nf)
+    for k, v in enumerate(x):
+        tf(d.model.kd, float(v), fv, fd, fdd)
+        out[:, k] = fv
+    return out
 
 
 def osim_coordinates(d, order: int = 0) -> np.ndarray:
@@ -400,6 +403,8 @@ def marker_names(d):
 
 
 def _write_trc(osim, d, path) -> None:
+    from pathlib import Path
+
     names = marker_names(d)
     table = osim.TimeSeriesTableVec3()
     labels = osim.StdVectorString()
@@ -415,7 +420,10 @@ def _write_trc(osim, d, path) -> None:
     rate = 1.0 / float(np.median(np.diff(d.time))) if d.time.size > 1 else 1.0
     table.addTableMetaDataString("DataRate", f"{rate:.6g}")
     table.addTableMetaDataString("Units", "m")
-    osim.TRCFileAdapter.write(table, str(path))
+    import contextlib
+
+    with contextlib.chdir(Path(path).parent):   # the header names the file as given
+        osim.TRCFileAdapter.write(table, Path(path).name)
 
 
 def readme(d) -> str:
