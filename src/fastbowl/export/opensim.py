@@ -234,6 +234,7 @@ def build_osim(d, name: str = "fastbowl"):
             c.setDefaultClamped(False)
         for mk, xy in spec.markers:
             m.addMarker(osim.Marker(mk, b, osim.Vec3(xy[0], xy[1], 0.0)))
+    _add_geometry(osim, d, bodies)
     # the extra coordinates follow the trunk angle (for assembly in the GUI and IK): a polynomial
     # fit of each function over the run's trunk range +- COUPLER_MARGIN (OpenSim writes a
     # PolynomialFunction's coefficients in full precision, a spline's knots with 6 digits)
@@ -256,6 +257,38 @@ def build_osim(d, name: str = "fastbowl"):
         m.addConstraint(cc)
     m.finalizeConnections()
     return m
+
+
+#: ball radius drawn in the GUI (a cricket ball: 224-229 mm circumference); visual only
+BALL_RADIUS_M = 0.036
+
+
+def _add_geometry(osim, d, bodies) -> None:
+    """What the GUI draws (no effect on the mechanics): each rigid segment an ellipsoid from its
+    frame's origin to the farthest of its markers and child joints, the trunk one along the trunk
+    at its length at t = 0, the ball a sphere."""
+    specs = body_specs(d.bowler)
+    le0 = float(d.fv[0, L.FI["le"]])
+    for spec in specs:
+        if spec.name == "ball":
+            bodies["ball"].attachGeometry(osim.Sphere(BALL_RADIUS_M))
+            continue
+        if spec.name == "trunk":
+            ends = [(le0, 0.0)]
+        elif spec.mass_of is None or spec.mass_of[0] != "segments" or spec.name == "trunk_head":
+            continue
+        else:
+            ends = [xy for _mk, xy in spec.markers] + [c.at for c in specs if c.parent == spec.name]
+        x, y = max(ends, key=lambda p: math.hypot(*p))
+        length = math.hypot(x, y)
+        if length <= 0.0:
+            continue
+        frame = osim.PhysicalOffsetFrame(f"{spec.name}_bone", bodies[spec.name],
+                                         osim.Transform(osim.Rotation(math.atan2(y, x),
+                                                                      osim.CoordinateAxis(2)),
+                                                        osim.Vec3(x / 2, y / 2, 0.0)))
+        bodies[spec.name].addComponent(frame)
+        frame.attachGeometry(osim.Ellipsoid(length / 2, 0.025, 0.025))
 
 
 def _lens(d):
@@ -437,7 +470,7 @@ The planar model lies in OpenSim's X-Y plane (X the run-up direction, Y up, SI u
 
 | file | what |
 |---|---|
-| model.osim | the bowler: one body per segment, wobbling mass and the ball (mass, COM, inertia about the COM); massless frames for the pelvis, shoulders, head top and the trunk wobbling mass's attachment |
+| model.osim | the bowler: one body per segment, wobbling mass and the ball (mass, COM, inertia about the COM); massless frames for the trunk (the root, at the hip centre), pelvis, shoulders, head top and the trunk wobbling mass's attachment |
 | motion.mot | every coordinate over time (degrees for rotations, metres for translations) |
 | grf.mot, external_loads.xml | each foot contact point's force at its point; the grip force on ball and hand while held (ground frame) |
 | setup_id.xml | OpenSim's Inverse Dynamics tool on the above (results in id_results/) |
