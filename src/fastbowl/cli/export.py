@@ -13,8 +13,8 @@ def register(sub) -> None:
         "opensim", help="the bowler as an OpenSim model and its delivery as OpenSim files",
         description="Write DIR/model.osim, motion.mot, external_loads.xml, grf.mot, setup_id.xml, "
                     "markers.trc and README.md for a run folder (RUN: fastbowl simulate; or a "
-                    "match, optimise, study or determine folder, whose bowler.toml is simulated "
-                    "in torque mode) or for --bowler B --mode M (simulated first). --check runs "
+                    "match, optimise or determine folder, whose bowler.toml is simulated in "
+                    "torque mode) or for --bowler B --mode M (simulated first). --check runs "
                     "OpenSim's inverse dynamics on the files against fastbowl's torques "
                     "(docs/opensim.md). Needs the opensim package: pip install 'fastbowl[opensim]'.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)

@@ -2,7 +2,7 @@
 forces at every output sample, with no finite differences.
 
 ``delivery_from_run(folder)`` reproduces a run folder (``fastbowl simulate``; or the bowler.toml of
-a ``match`` / ``optimise`` / ``study`` / ``determine`` folder, simulated in torque mode) and checks
+a ``match`` / ``optimise`` / ``determine`` folder, simulated in torque mode) and checks
 that the reproduction is the folder's run (points.csv within 1e-6 m). ``delivery(bowler, mode)``
 simulates. Both evaluate each output sample with the simulator's own right-hand side
 (``api._sample``: the accelerations of all 33 coordinates, the driving torques) and the
@@ -162,7 +162,7 @@ def delivery_from_run(folder, bowler=None) -> Delivery:
     A folder with the time series of ``fastbowl simulate`` is simulated again with its bowler
     (``bowler``; else its bowler.toml; else the bowler its summary.json names), its mode, output
     interval, time after release and integrator, and must match its points.csv within
-    REPRODUCE_TOL_M. A folder without them but with a bowler.toml (match, optimise, study,
+    REPRODUCE_TOL_M. A folder without them but with a bowler.toml (match, optimise,
     determine) is that bowler in torque mode: what ``fastbowl simulate --bowler DIR/bowler.toml``
     gives.
     """
@@ -173,8 +173,13 @@ def delivery_from_run(folder, bowler=None) -> Delivery:
     if not has_series:
         bt = Path(bowler) if bowler is not None else folder / "bowler.toml"
         if bowler is None and not bt.exists():
-            raise InputError(str(folder), None, "holds neither a full run (points.csv, "
-                             "summary.json of fastbowl simulate) nor a bowler.toml")
+            why = ("holds neither a full run (points.csv, summary.json of fastbowl simulate) "
+                   "nor a bowler.toml")
+            sj = folder / "study.json"
+            if sj.exists() and '"question"' in sj.read_text():
+                why = ("is a `fastbowl study` (10.3 question) folder: many runs, no single "
+                       "delivery and no bowler.toml; export a bowler with --bowler B --mode M")
+            raise InputError(str(folder), None, why)
         return delivery(str(bt), "torque")
     sj = folder / "summary.json"
     try:
