@@ -65,6 +65,7 @@ def require_opensim():
         raise InputError(None, "opensim", "the opensim package is not installed: "
                          "pip install 'fastbowl[opensim]' (opensim 4.6, Python 3.11)") from None
     opensim.Logger.setLevelString("warn")   # its [info] lines would bury fastbowl's output
+    opensim.Logger.removeFileSink()          # and no opensim.log in the working directory
     return opensim
 
 
