@@ -200,3 +200,14 @@ def test_unreproducible_run_is_refused(run_dir, tmp_path, capsys):
     assert main(["export", "opensim", str(bad), "--out", str(out)]) == 2
     assert not out.exists()
     assert "not reproduced" in capsys.readouterr().err
+
+
+def test_missing_opensim_is_a_clear_error(tmp_path, monkeypatch, capsys):
+    """Without the opensim package: exit 2, the install line, nothing written."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "opensim", None)   # import opensim -> ImportError
+    out = tmp_path / "x"
+    assert main(["export", "opensim", "--bowler", "felton2014", "--out", str(out)]) == 2
+    assert "pip install 'fastbowl[opensim]'" in capsys.readouterr().err
+    assert not out.exists()
