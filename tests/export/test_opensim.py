@@ -27,7 +27,7 @@ from fastbowl.model import layout as L
 pytestmark = pytest.mark.slow
 
 FILES = ("model.osim", "motion.mot", "external_loads.xml", "grf.mot", "setup_id.xml",
-         "markers.trc", "README.md")
+         "markers.trc", "setup_ik.xml", "README.md")
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -211,3 +211,27 @@ def test_missing_opensim_is_a_clear_error(tmp_path, monkeypatch, capsys):
     assert main(["export", "opensim", "--bowler", "felton2014", "--out", str(out)]) == 2
     assert "pip install 'fastbowl[opensim]'" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_ik_on_the_markers_recovers_the_coordinates(exported, tmp_path):
+    """OpenSim's InverseKinematicsTool (setup_ik.xml, first 10 frames) on markers.trc gives back
+    motion.mot's coordinates: every one but the wobbling masses' (no markers on them)."""
+    import contextlib
+
+    d, out = exported
+    work = tmp_path / "ik"
+    shutil.copytree(out, work)
+    with contextlib.chdir(work):
+        ik = osim.InverseKinematicsTool("setup_ik.xml")
+        ik.setEndTime(float(d.time[9]))
+        ik.run()
+    cols, want, _ = C.read_mot(work / "motion.mot")
+    icols, got, _ = C.read_mot(work / "ik.mot")
+    assert got.shape[0] == 10
+    wob = set(L.COORDS[3:L.CI["ball_along"]])
+    worst = {c: float(np.max(np.abs(got[:, icols.index(c)] - want[:10, cols.index(c)])))
+             for c in X.COORDINATES if c not in wob}
+    rot = {c: v for c, v in worst.items() if c in X.ROTATIONAL}
+    lin = {c: v for c, v in worst.items() if c not in X.ROTATIONAL}
+    assert max(rot.values()) <= 1e-3, rot          # degrees
+    assert max(lin.values()) <= 1e-5, lin          # m

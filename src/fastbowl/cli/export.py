@@ -12,7 +12,7 @@ def register(sub) -> None:
     o = tools.add_parser(
         "opensim", help="the bowler as an OpenSim model and its delivery as OpenSim files",
         description="Write DIR/model.osim, motion.mot, external_loads.xml, grf.mot, setup_id.xml, "
-                    "markers.trc and README.md for a run folder (RUN: fastbowl simulate; or a "
+                    "markers.trc, setup_ik.xml and README.md for a run folder (RUN: fastbowl simulate; or a "
                     "match, optimise or determine folder, whose bowler.toml is simulated in "
                     "torque mode) or for --bowler B --mode M (simulated first). --check runs "
                     "OpenSim's inverse dynamics on the files against fastbowl's torques "
@@ -57,7 +57,7 @@ def run(args) -> int:
 
             result = compare(d, tmp)
     print(f"wrote {args.out}/model.osim, motion.mot, external_loads.xml, grf.mot, setup_id.xml, "
-          "markers.trc, README.md")
+          "markers.trc, setup_ik.xml, README.md")
     if result is None:
         return 0
     from fastbowl.export.check import format_table

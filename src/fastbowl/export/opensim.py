@@ -400,7 +400,8 @@ def external_loads(osim, grf_file: str, loads=None):
 
 
 def write_files(d, out, title: str = "fastbowl delivery") -> None:
-    """model.osim, motion.mot, external_loads.xml, grf.mot, setup_id.xml, markers.trc, README.md"""
+    """model.osim, motion.mot, external_loads.xml, grf.mot, setup_id.xml, markers.trc,
+    setup_ik.xml, README.md"""
     from pathlib import Path
 
     from fastbowl.io import write_sto
@@ -428,8 +429,35 @@ def write_files(d, out, title: str = "fastbowl delivery") -> None:
     tool.setResultsDir("id_results")
     tool.setOutputGenForceFileName("inverse_dynamics.sto")
     tool.printToXML(str(out / "setup_id.xml"))
+    _setup_ik(osim, d, out / "setup_ik.xml")
     _write_trc(osim, d, out / "markers.trc")
     (out / "README.md").write_text(readme(d))
+
+
+#: IK accuracy of setup_ik.xml: at OpenSim's default (1e-5) IK stops up to 1.6 mm off the
+#: exact markers of the matched delivery (1.3 deg at the bowling wrist); at 1e-9, 3.5e-7 m
+IK_ACCURACY = 1e-9
+
+
+def _setup_ik(osim, d, path) -> None:
+    """setup_ik.xml: OpenSim's InverseKinematicsTool on markers.trc, every marker weight 1."""
+    ik = osim.InverseKinematicsTool()
+    ik.setName("fastbowl")
+    ik.set_model_file("model.osim")
+    ik.setMarkerDataFileName("markers.trc")
+    tasks = ik.getIKTaskSet()
+    for nm in marker_names(d):
+        t = osim.IKMarkerTask()
+        t.setName(nm)
+        t.setWeight(1.0)
+        t.setApply(True)
+        tasks.cloneAndAppend(t)
+    ik.set_accuracy(IK_ACCURACY)
+    ik.setStartTime(float(d.time[0]))
+    ik.setEndTime(float(d.time[-1]))
+    ik.setResultsDir("ik_results")
+    ik.setOutputMotionFileName("ik.mot")
+    ik.printToXML(str(path))
 
 
 def marker_names(d):
@@ -475,7 +503,7 @@ The planar model lies in OpenSim's X-Y plane (X the run-up direction, Y up, SI u
 | motion.mot | every coordinate over time (degrees for rotations, metres for translations) |
 | grf.mot, external_loads.xml | each foot contact point's force at its point; the grip force on ball and hand while held (ground frame) |
 | setup_id.xml | OpenSim's Inverse Dynamics tool on the above (results in id_results/) |
-| markers.trc | fastbowl's named points, for OpenSim's Inverse Kinematics |
+| markers.trc, setup_ik.xml | fastbowl's named points, and OpenSim's Inverse Kinematics tool on them (accuracy 1e-9; writes ik.mot) |
 
 In the OpenSim GUI: File > Open Model... `model.osim`; File > Load Motion... `motion.mot`, then
 play or scrub it. Inverse dynamics: Tools > Inverse Dynamics... > Load... `setup_id.xml` > Run;
@@ -483,7 +511,8 @@ from Python, in this folder (its paths are relative to it):
 `opensim.InverseDynamicsTool("setup_id.xml").run()` (with a full OpenSim install:
 `opensim-cmd run-tool setup_id.xml`). The tool differentiates motion.mot's samples itself; the
 exact check (fastbowl's own speeds and accelerations) is `fastbowl export opensim ... --check`.
-Inverse kinematics: Tools > Inverse Kinematics... with `markers.trc` (a task per marker).
+Inverse kinematics: Tools > Inverse Kinematics... > Load... `setup_ik.xml` > Run (or
+`opensim.InverseKinematicsTool("setup_ik.xml").run()` in this folder).
 
 Coordinates: `trunk` is fastbowl's trunk angle q3, `hip_centre_x/y` the hip centre's position;
 each joint coordinate is fastbowl's joint coordinate of the same name (the sense its joint torques
