@@ -235,3 +235,19 @@ def test_ik_on_the_markers_recovers_the_coordinates(exported, tmp_path):
     lin = {c: v for c, v in worst.items() if c not in X.ROTATIONAL}
     assert max(rot.values()) <= 1e-3, rot          # degrees
     assert max(lin.values()) <= 1e-5, lin          # m
+
+
+def test_folder_with_a_bowler_toml(exported, tmp_path):
+    """A match / optimise / determine folder (bowler.toml, no time series): its bowler simulated
+    in torque mode; here the built-in bowler's own file, so the export is the matched one."""
+    from fastbowl.bowler import builtin_path
+
+    d, out = exported
+    opt = tmp_path / "opt"
+    opt.mkdir()
+    shutil.copy(builtin_path("felton2014"), opt / "bowler.toml")
+    (opt / "study.json").write_text("{}")
+    res = tmp_path / "opt-osim"
+    assert main(["export", "opensim", str(opt), "--out", str(res)]) == 0
+    assert (res / "motion.mot").read_text().split("\n", 1)[1] == \
+        (out / "motion.mot").read_text().split("\n", 1)[1]
