@@ -5,15 +5,41 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench venv clean
+.PHONY: demo test bench venv lock clean
 
-$(STAMP): pyproject.toml
+# The lock: exact versions and SHA-256 hashes of every dependency (extras test and opensim) for
+# CPython 3.11 on Linux x86-64 (glibc >= 2.28), resolved from pyproject.toml's ranges. `make venv`
+# installs exactly it (--require-hashes), then fastbowl itself editable without dependencies; on
+# another Python or platform it falls back to pyproject's ranges and says so. `make lock`
+# refreshes it (docs/simulator.md "How far two installs may differ": why the versions are pinned).
+LOCK := requirements.lock
+LOCK_TOOL := uv==0.13.15
+
+$(STAMP): pyproject.toml $(LOCK)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --upgrade pip
-	$(BIN)/python -m pip install -e '.[test]'
+	@if $(BIN)/python -c 'import sys, platform; sys.exit(not (sys.version_info[:2] == (3, 11) and sys.platform == "linux" and platform.machine() == "x86_64"))'; then \
+		echo "$(BIN)/python -m pip install --require-hashes -r $(LOCK)"; \
+		$(BIN)/python -m pip install --require-hashes -r $(LOCK) && \
+		$(BIN)/python -m pip install --no-deps -e .; \
+	else \
+		echo "note: $(LOCK) is for CPython 3.11 on Linux x86-64; installing from pyproject.toml's ranges instead"; \
+		$(BIN)/python -m pip install -e '.[test]'; \
+	fi
+	$(BIN)/fastbowl --version
 	touch $(STAMP)
 
 venv: $(STAMP)
+
+# Refresh the lock from PyPI (a throwaway venv holds the resolver); commit the result.
+lock:
+	rm -rf $(VENV)-lock
+	$(PYTHON) -m venv $(VENV)-lock
+	$(VENV)-lock/bin/python -m pip install --quiet '$(LOCK_TOOL)'
+	$(VENV)-lock/bin/uv pip compile pyproject.toml --extra test --extra opensim --generate-hashes \
+		--python-version 3.11 --python-platform x86_64-manylinux_2_28 \
+		--custom-compile-command 'make lock' --upgrade -o $(LOCK)
+	rm -rf $(VENV)-lock
 
 # The pipeline on the built-in bowler: its matched delivery (the product of `fastbowl match`),
 # a short technique optimisation (chapter 9.2.1; DEMO_EVALUATIONS simulations), the optimum
@@ -41,4 +67,4 @@ bench: $(STAMP)
 	$(BIN)/python bench/run.py
 
 clean:
-	rm -rf $(VENV) demo-output .pytest_cache
+	rm -rf $(VENV) $(VENV)-lock demo-output .pytest_cache

@@ -13,16 +13,40 @@ from typing import Iterator, Mapping, Sequence
 import numpy as np
 
 
+def umask() -> int:
+    """The process's umask (read without changing it where Linux shows it in /proc)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)   # elsewhere: set and restore (the only portable way to read it)
+    os.umask(mask)
+    return mask
+
+
+def mkstemp_beside(path: str | os.PathLike, suffix: str = "") -> tuple[int, str]:
+    """``tempfile.mkstemp`` in ``path``'s folder, but with the mode a newly created file gets
+    under the user's umask (mkstemp's 0600 would survive the rename into place)."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+    os.fchmod(fd, 0o666 & ~umask())
+    return fd, tmp
+
+
 @contextlib.contextmanager
 def atomic_output_dir(out: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary folder beside ``out``; move it to ``out`` only if the block succeeds.
 
+    The folder gets the mode a newly created one has under the user's umask.
     On any exception the temporary folder is removed, so a failed command leaves no partial
     output. An existing ``out`` is replaced only after the new one is complete.
     """
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    os.chmod(tmp, 0o777 & ~umask())   # mkdtemp's 0700 would survive the rename into place
     try:
         yield tmp
     except BaseException:
@@ -39,10 +63,11 @@ def atomic_output_dir(out: str | os.PathLike) -> Iterator[Path]:
 
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write a text file all-or-nothing (write to a temporary name, then rename)."""
+    """Write a text file all-or-nothing (write to a temporary name, then rename); its mode is
+    what the user's umask gives a new file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    fd, tmp = mkstemp_beside(path)
     try:
         with os.fdopen(fd, "w") as fh:
             fh.write(text)

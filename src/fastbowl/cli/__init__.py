@@ -11,8 +11,8 @@ import argparse
 import importlib
 import sys
 
-from fastbowl import __version__
 from fastbowl.errors import InputError
+from fastbowl.provenance import version_text
 
 # One entry per command module (add yours here).
 COMMAND_MODULES = (
@@ -39,7 +39,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="fastbowl",
         description="Subject-specific simulation of the front foot contact phase of fast bowling.",
     )
-    parser.add_argument("--version", action="version", version=f"fastbowl {__version__}")
+    parser.add_argument("--version", action="version", version=version_text(),
+                        help="print the versions of fastbowl, numpy, scipy, numba and llvmlite")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in COMMAND_MODULES:
         importlib.import_module(f"fastbowl.cli.{name}").register(sub)

@@ -111,6 +111,10 @@ def run(args) -> int:
     doc, study, x = out["document"], out["study"], out["x"]
     how = (f"fastbowl determine ({doc['method']}, seed {doc['seed']}, {doc['evaluations']} evaluations, "
            f"score {doc['score_percent']:.2f} %, trials {', '.join(t.folder for t in study.trials)})")
+    from fastbowl.provenance import provenance
+
+    doc["provenance"] = provenance({"bowler": args.bowler, "trials": args.trials,
+                                    "evaluate": args.evaluate}, seed=args.seed)
     with atomic_output_dir(args.out) as tmp:
         write_json(tmp / "determine.json", doc)
         write_bowler(study.bowler, study.table, x, study.sims[0], tmp / "bowler.toml", how)

@@ -51,11 +51,10 @@ def run(args: argparse.Namespace) -> int:
     import math
     import os
     import sys
-    import tempfile
     from pathlib import Path
 
     from fastbowl.errors import InputError
-    from fastbowl.io import atomic_write_text
+    from fastbowl.io import atomic_write_text, mkstemp_beside
     from fastbowl.subject.dynamometer import check_coverage, crank_from_goniometer, crank_offset, read_dynamometer_csv
     from fastbowl.subject.fit import DEFAULT_EVALUATIONS, OVER_WEIGHT, TABLE_6_2_OMEGA_MAX_MIN, FitSettings, fit_torque_surface
 
@@ -109,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
     text = json.dumps(fit.to_json(), indent=2) + "\n"
     if png is not None:
         png_path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{png_path.name}.", dir=png_path.parent)
+        fd, tmp = mkstemp_beside(png_path)
         with os.fdopen(fd, "wb") as fh:
             fh.write(png)
         try:

@@ -100,13 +100,14 @@ def _thin(steps, limit):
 
 def _plot(steps, png, title):
     import os
-    import tempfile
 
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
+
+    from fastbowl.io import mkstemp_beside
 
     nfev = np.array([s[1] for s in steps], dtype=float)
     best = np.array([s[2] for s in steps], dtype=float)
@@ -122,7 +123,7 @@ def _plot(steps, png, title):
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{png.name}.", suffix=".png", dir=png.parent)
+    fd, tmp = mkstemp_beside(png, suffix=".png")
     os.close(fd)
     try:
         fig.savefig(tmp)

@@ -192,6 +192,10 @@ def run(args: argparse.Namespace) -> int:
         "bowler": bowler.name,
         "reproduce": reproduce,
     }
+    from fastbowl.provenance import provenance
+
+    out["provenance"] = provenance({"bowler": args.bowler, "performance": args.performance,
+                                    "targets": args.targets, "bounds": args.bounds}, seed=args.seed)
     with atomic_output_dir(args.out) as tmp:
         write_bowler(bowler, table, x, sim, tmp / "bowler.toml", how)
         write_json(tmp / "match.json", out)

@@ -59,6 +59,9 @@ def run(args: argparse.Namespace) -> int:
     if r["plate"].flipped:
         print(f"fastbowl: note: {args.trial}: force plate {r['plate'].index + 1} channel signs flipped "
               "so that the vertical ground reaction is positive", file=sys.stderr)
-    out = write_folder(args.out, r, bowler.name)
+    from fastbowl.provenance import provenance
+
+    prov = provenance({"c3d": args.trial, "bowler": args.bowler, "markers": args.markers})
+    out = write_folder(args.out, r, bowler.name, provenance=prov)
     print(f"wrote {out}")
     return 0

@@ -119,6 +119,11 @@ def run(args) -> int:
     result = simulate(bowler, args.mode, method=args.method, **tol,
                       output_dt=args.output_dt, after_release_s=args.after_release, torques=torques,
                       activations=acts, allow_out_of_bounds=args.allow_out_of_bounds)
+    from fastbowl.provenance import provenance
+
+    result.summary["provenance"] = provenance(
+        {"bowler": args.bowler, "performance": args.performance, "torques": args.torques,
+         "activations": args.activations})
     with atomic_output_dir(args.out) as tmp:
         write_run(result, tmp)
         if args.plot:

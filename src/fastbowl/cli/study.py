@@ -119,6 +119,9 @@ def run(args) -> int:
         "fastbowl_version": __version__,
         "command": " ".join(["fastbowl"] + sys.argv[1:]) if sys.argv else None,
     }
+    from fastbowl.provenance import provenance
+
+    doc["provenance"] = provenance({"bowler": args.bowler, "from": args.from_}, seed=args.seed)
     with atomic_output_dir(args.out) as out:
         write_json(out / "study.json", doc)
         if args.plot:

@@ -23,11 +23,11 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import os
-    import tempfile
     from pathlib import Path
 
     from fastbowl.bowler import load_bowler
     from fastbowl.errors import InputError
+    from fastbowl.io import mkstemp_beside
     from fastbowl.performance.synth import write_synthetic_c3d
     from fastbowl.simulate import simulate
 
@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     meta = bowler.get("meta", {})
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".c3d", dir=out.parent)
+    fd, tmp = mkstemp_beside(out, suffix=".c3d")
     os.close(fd)
     try:
         info = write_synthetic_c3d(tmp, res, front_leg=meta.get("front_leg", "left"),

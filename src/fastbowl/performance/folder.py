@@ -99,12 +99,16 @@ def summary(r: dict, bowler_name: str) -> dict:
     }
 
 
-def write_folder(out: str, r: dict, bowler_name: str) -> Path:
-    """Write the performance folder for processed trial ``r`` all-or-nothing; return its path."""
+def write_folder(out: str, r: dict, bowler_name: str, provenance: dict | None = None) -> Path:
+    """Write the performance folder for processed trial ``r`` all-or-nothing; return its path.
+    ``provenance``: performance.json's ``provenance`` (fastbowl.provenance)."""
     t = r["t"] - r["t_ffc"]
     fa = r["trial"].analog_rate
+    doc = summary(r, bowler_name)
+    if provenance is not None:
+        doc["provenance"] = provenance
     with atomic_output_dir(out) as tmp:
-        write_json(tmp / "performance.json", summary(r, bowler_name))
+        write_json(tmp / "performance.json", doc)
         cols = ["time"] + list(SERIES)
         smooth_tab = np.column_stack([t] + [r["splines"][k](r["t"]) for k in SERIES])
         raw_tab = np.column_stack([t] + [r["series"][k] for k in SERIES])

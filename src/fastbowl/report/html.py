@@ -165,18 +165,40 @@ def _first(d: dict, *keys):
     return None
 
 
+def _dict_of(v) -> dict:
+    return v if isinstance(v, dict) else {}
+
+
 def provenance_html(f: OutputFolder) -> str:
+    """The folder's provenance: its JSON's ``provenance`` table (fastbowl.provenance) where it
+    has one, else the older top-level keys; what is absent shows as not recorded."""
     d = dict(f.summary or {})
     d.update({k: v for k, v in f.data.items() if v is not None})
-    cmd = _first(d, "command_line", "command", "argv")
+    p = _dict_of(d.get("provenance"))
+    d.update({k: v for k, v in p.items() if v is not None and not isinstance(v, dict)})
+    cmd = _first(d, "command", "command_line", "argv") if p else _first(d, "command_line", "command", "argv")
     if isinstance(cmd, list):
         cmd = " ".join(str(c) for c in cmd)
-    date = _first(d, "date", "created", "created_utc", "timestamp")
+    date = _first(d, "date_utc", "date", "created", "created_utc", "timestamp")
     written = _dt.datetime.fromtimestamp((f.path / _kind_file(f)).stat().st_mtime, _dt.timezone.utc)
+    versions = _dict_of(p.get("versions"))
+    plat = _dict_of(p.get("platform"))
+    inputs = _dict_of(p.get("inputs"))
     rows = [
         ["fastbowl version", fmt(_first(d, "fastbowl_version"))],
+        ["libraries", esc(", ".join(f"{k} {v}" for k, v in versions.items())) if versions
+         else NOT_RECORDED],
+        ["platform", esc(", ".join(str(v) for v in plat.values() if v)) if plat else NOT_RECORDED],
         ["bowler", fmt(_first(d, "bowler", "bowler_file"))],
-        ["bowler file sha256", fmt(_first(d, "bowler_sha256"))],
+    ]
+    if not inputs:
+        rows.append(["bowler file sha256", fmt(_first(d, "bowler_sha256"))])
+    for role, files in inputs.items():
+        for i, e in enumerate(files if isinstance(files, list) else []):
+            e = _dict_of(e)
+            rows.append([f"input: {esc(role)}" if i == 0 else "",
+                         f"<code>{esc(e.get('path'))}</code> sha256 <code>{esc(e.get('sha256'))}</code>"])
+    rows += [
         ["command line", f"<code>{esc(cmd)}</code>" if cmd else NOT_RECORDED],
         ["seed", fmt(_first(d, "seed"))],
         ["method", fmt(_first(d, "method"))],

@@ -28,7 +28,8 @@ def _dict(v) -> dict:
 
 
 def _other_keys(data: dict, known) -> str:
-    rest = {k: v for k, v in data.items() if k not in known}
+    # provenance has its own table (html.provenance_html)
+    rest = {k: v for k, v in data.items() if k not in known and k != "provenance"}
     if not rest:
         return ""
     rows = [[esc(k), fmt(v, 4)] for k, v in rest.items()]

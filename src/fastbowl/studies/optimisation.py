@@ -556,6 +556,10 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
                                "evaluations": int(d["res"].nfev)} for d in per_run]
             data["optimum_com_vx_mps"] = best["v"]
             data["baseline_com_vx_mps"] = float(sim.bowler["initial"]["com_velocity"][0])
+        from fastbowl.provenance import provenance
+
+        data["provenance"] = provenance({"bowler": None if from_dir else bowler, "from": from_dir},
+                                        seed=search.get("seed"))
         with atomic_output_dir(out) as tmp:
             (tmp / "bowler.toml").write_text(written.read_text())
             write_json(tmp / "study.json", data)

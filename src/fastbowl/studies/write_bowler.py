@@ -9,7 +9,6 @@ before it replaces anything (written to a temporary file in the target folder, t
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +16,7 @@ import tomlkit
 
 from fastbowl.bowler import Bowler, builtin_path, load_bowler
 from fastbowl.errors import InputError
+from fastbowl.io import mkstemp_beside
 from fastbowl.model import layout as L
 from fastbowl.muscles.layout import ACTIONS
 from fastbowl.muscles.pack import PASSIVE_BLOCKS, PASSIVE_SCALARS
@@ -159,7 +159,7 @@ def write_bowler(bowler, table, x, base_sim, out_path, how: str, trial=None) -> 
             t["source"] = f"{note}; before: {t['source']}"
     out_path = Path(out_path)
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".toml", dir=out_path.parent)
+    fd, tmp = mkstemp_beside(out_path, suffix=".toml")
     with os.fdopen(fd, "w") as fh:
         fh.write(tomlkit.dumps(doc))
     try:
