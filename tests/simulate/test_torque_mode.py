@@ -10,6 +10,7 @@ import pytest
 from fastbowl.bowler import Bowler, load_bowler
 from fastbowl.cli import main
 from fastbowl.simulate import simulate
+from pinned import pinned, pinned_count
 
 ACTS = load_bowler("felton2014")["torque"]["activations"]
 
@@ -93,15 +94,16 @@ def test_matched_trial_reproduces_the_recorded_delivery(matched):
 
 def test_matched_trial_figures_are_pinned(matched):
     """Regression: the matched trial's figures as the simulator gives them today (default
-    tolerances, ark436), pinned to 1e-9 relative: a change in the model, the force laws, the
-    tables or the integrator shows here first. Update only with the reason in the commit."""
+    tolerances, ark436), pinned at the tolerance any x86-64 install under the lock holds
+    (tests/pinned.py; FASTBOWL_PINS=exact: to the bit): a change in the model, the force laws,
+    the tables or the integrator shows here first. Update only with the reason in the commit."""
     s = matched.summary
-    assert s["ball_release_speed_mps"] == pytest.approx(35.36451401367068, rel=1e-9)
-    assert s["com_velocity_release_mps"] == pytest.approx([2.987882155596899, 0.5008071472435689],
-                                                          rel=1e-9)
-    assert s["net_impulse_Ns"] == pytest.approx([-188.6353290001827, 162.67872890587546], rel=1e-9)
-    assert s["release_time_s"] == pytest.approx(0.11583496824307515, rel=1e-9)
-    assert s["peak_grf_N"] == pytest.approx([-4755.102399813793, 5941.592414008715], rel=1e-9)
+    assert s["ball_release_speed_mps"] == pinned(35.36451401367068)
+    assert s["com_velocity_release_mps"] == pinned([2.987882155596899, 0.5008071472435689])
+    assert s["net_impulse_Ns"] == pinned([-188.6353290001827, 162.67872890587546])
+    assert s["release_time_s"] == pinned(0.11583496824307515)
+    assert s["peak_grf_N"] == pinned([-4755.102399813793, 5941.592414008715])
+    assert s["rhs_evaluations"] == pinned_count(2746)
 
 
 def test_matched_trial_incurs_no_penalties(matched):

@@ -23,6 +23,7 @@ from fastbowl.studies.matching import (COCONTRACTION, MatchObjective, TRUNK_SHIF
 from fastbowl.muscles.layout import ACTIONS
 from fastbowl.simulate.simulator import ACT_COLUMNS
 
+from pinned import pinned, pinned_percent
 from test_match import TARGETS
 
 #: the bowler before the match (docs/match.md): first-guess stand-in trunk functions, release
@@ -53,13 +54,13 @@ def test_matched_figures(run):
     r, s = run
     assert s["released"]
     assert s["ball_release_speed_mps"] == pytest.approx(35.3, rel=0.01)
-    assert s["ball_release_speed_mps"] == pytest.approx(MATCHED["ball_speed"], abs=1e-3)
-    assert s["landing_distance_m"] == pytest.approx(MATCHED["landing"], abs=5e-3)
+    assert s["ball_release_speed_mps"] == pinned(MATCHED["ball_speed"])
+    assert s["landing_distance_m"] == pinned(MATCHED["landing"])
     assert 12.0 <= s["landing_distance_m"] <= 13.0
     vc = s["com_velocity_release_mps"]
     assert abs(vc[0] - 2.99) <= 0.06 and abs(vc[1] - 0.50) <= 0.06
-    assert vc == pytest.approx(MATCHED["com_release"], abs=1e-4)
-    assert s["score_percent"] == pytest.approx(MATCHED["score"], abs=1e-3)
+    assert vc == pinned(MATCHED["com_release"])
+    assert s["score_percent"] == pinned_percent(MATCHED["score"])
     assert not s["penalties_incurred"], {k: v for k, v in s["penalties"].items() if v}
     ffc = r.summary["com_velocity_ffc_mps"]
     assert abs(ffc[0] - 5.28) <= 0.1 + 1e-9 and abs(ffc[1] + 1.41) <= 0.1 + 1e-9

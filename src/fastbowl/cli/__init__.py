@@ -12,7 +12,6 @@ import importlib
 import sys
 
 from fastbowl.errors import InputError
-from fastbowl.provenance import version_text
 
 # One entry per command module (add yours here).
 COMMAND_MODULES = (
@@ -34,12 +33,22 @@ COMMAND_MODULES = (
 )
 
 
+class _Version(argparse.Action):
+    """``--version``: the versions, looked up only when asked for."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from fastbowl.provenance import version_text
+
+        print(version_text())
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="fastbowl",
         description="Subject-specific simulation of the front foot contact phase of fast bowling.",
     )
-    parser.add_argument("--version", action="version", version=version_text(),
+    parser.add_argument("--version", action=_Version, nargs=0,
                         help="print the versions of fastbowl, numpy, scipy, numba and llvmlite")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in COMMAND_MODULES:

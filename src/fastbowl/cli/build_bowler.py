@@ -28,7 +28,6 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import json
     from pathlib import Path
 
     import tomli_w
@@ -55,12 +54,9 @@ def run(args: argparse.Namespace) -> int:
         fits[action] = (read_fit(path), Path(path).name)
     sec = None
     if args.sec:
-        try:
-            sec = json.loads(Path(args.sec).read_text())
-        except FileNotFoundError:
-            raise InputError(args.sec, None, "file not found") from None
-        except json.JSONDecodeError as exc:
-            raise InputError(args.sec, None, f"not valid JSON: {exc}") from None
+        from fastbowl.schema import load_json
+
+        sec = load_json(args.sec, kind="sec-stiffness JSON")
         if not isinstance(sec, dict) or not isinstance(sec.get("actions"), dict):
             raise InputError(args.sec, "actions", "missing: is this a `fastbowl sec-stiffness` result?")
     data = assemble_bowler(base, base_label, args.name, inertia, Path(args.inertia).name if args.inertia else "",

@@ -35,17 +35,9 @@ def register(subparsers) -> None:
 
 
 def _read_bounds(path):
-    import tomllib
-    from pathlib import Path
+    from fastbowl.schema import load_toml
 
-    from fastbowl.errors import InputError
-
-    try:
-        data = tomllib.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise InputError(path, None, "no such file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(path, None, f"not valid TOML: {exc}") from None
+    data = load_toml(path)
     flat = {}
 
     def walk(d, prefix):
@@ -56,6 +48,10 @@ def _read_bounds(path):
             else:
                 flat[name] = v
     walk(data, "")
+    if not flat:
+        from fastbowl.errors import InputError
+
+        raise InputError(path, None, 'no bounds in the file (expected "name" = [low, high])')
     return flat
 
 

@@ -47,26 +47,16 @@ def _read_torques(path: str):
     from fastbowl.bowler import JOINTS
     from fastbowl.errors import InputError
 
-    try:
-        with open(path) as fh:
-            header = fh.readline().strip().split(",")
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    except OSError as exc:
-        raise InputError(path, None, f"cannot read: {exc.strerror}") from None
-    except ValueError as exc:
-        raise InputError(path, None, f"not a numeric CSV: {exc}") from None
-    header = [h.strip() for h in header]
-    if not header or header[0] != "time":
+    from fastbowl.schema import read_csv
+
+    cols = read_csv(path, required=("time",), increasing="time", min_rows=1)
+    header = list(cols)
+    if header[0] != "time":
         raise InputError(path, "time", "the first column must be 'time'")
     for h in header[1:]:
         if h not in JOINTS:
             raise InputError(path, h, f"unknown joint (expected some of: {', '.join(JOINTS)})")
-    if data.shape[1] != len(header):
-        raise InputError(path, None, "rows and header have different numbers of columns")
-    if not np.all(np.isfinite(data)):
-        raise InputError(path, None, "contains non-finite values")
-    if np.any(np.diff(data[:, 0]) <= 0):
-        raise InputError(path, "time", "must be strictly increasing")
+    data = np.column_stack([cols[h] for h in header])
     table = np.zeros((data.shape[0], 14))
     table[:, 0] = data[:, 0]
     for i, h in enumerate(header[1:], start=1):

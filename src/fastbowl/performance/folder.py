@@ -7,8 +7,6 @@ Times in the tables are seconds from front foot contact; angles rad; lengths m; 
 
 from __future__ import annotations
 
-import csv
-import json
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +18,13 @@ from fastbowl.performance.labelmap import POINTS
 from fastbowl.performance.pipeline import PREIMPACT_MAX_RMS_M, SERIES
 
 FORMAT_VERSION = 1
+
+#: the columns of each table of the folder (written in this order; the reader requires them all)
+COLUMNS = {
+    "angles": ("time",) + tuple(SERIES),
+    "grf": ("time", "fx", "fy", "fx_raw", "fy_raw", "fz_raw"),
+    "markers": ("time",) + tuple(f"{p}_{c}" for p in POINTS for c in "xyz") + ("com_x", "com_y"),
+}
 
 
 def summary(r: dict, bowler_name: str) -> dict:
@@ -109,48 +114,73 @@ def write_folder(out: str, r: dict, bowler_name: str, provenance: dict | None = 
         doc["provenance"] = provenance
     with atomic_output_dir(out) as tmp:
         write_json(tmp / "performance.json", doc)
-        cols = ["time"] + list(SERIES)
+        cols = list(COLUMNS["angles"])
         smooth_tab = np.column_stack([t] + [r["splines"][k](r["t"]) for k in SERIES])
         raw_tab = np.column_stack([t] + [r["series"][k] for k in SERIES])
         write_csv(tmp / "angles.csv", cols, smooth_tab)
         write_sto(tmp / "angles.sto", "fastbowl performance angles (smoothed; rad, m)", cols, smooth_tab)
         write_csv(tmp / "angles_raw.csv", cols, raw_tab)
         ta = np.arange(r["force"].shape[0]) / fa - r["t_ffc"]
-        gcols = ["time", "fx", "fy", "fx_raw", "fy_raw", "fz_raw"]
+        gcols = list(COLUMNS["grf"])
         gtab = np.column_stack([ta, r["force_filtered"], r["force"]])
         write_csv(tmp / "grf.csv", gcols, gtab)
         write_sto(tmp / "grf.sto", "fastbowl performance ground reaction force (N)", gcols, gtab)
-        mcols = ["time"] + [f"{p}_{c}" for p in POINTS for c in "xyz"] + ["com_x", "com_y"]
+        mcols = list(COLUMNS["markers"])
         mtab = np.column_stack([t] + [r["xyz"][p] for p in POINTS] + [r["com"]])
         write_csv(tmp / "markers.csv", mcols, mtab)
     return Path(out)
 
 
-def read_table(path: str | Path) -> dict[str, np.ndarray]:
-    """A CSV table of the folder as column name → (n,) array."""
-    with open(path, newline="") as fh:
-        header = next(csv.reader(fh))
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    return {h: data[:, i] for i, h in enumerate(header)}
+def read_table(path: str | Path, required=()) -> dict[str, np.ndarray]:
+    """A CSV table of the folder as column name → (n,) array, checked (fastbowl.schema.read_csv:
+    UTF-8, every ``required`` column, whole rows of finite numbers, time strictly increasing)."""
+    from fastbowl.schema import read_csv
+
+    return read_csv(path, required=required, increasing="time", min_rows=2)
+
+
+def check_performance(perf: dict, src: str) -> None:
+    """The keys of performance.json that the commands read (fourier, simulate --performance,
+    match --performance, determine): present, of their type, finite, times positive."""
+    from fastbowl.schema import number, table, vector
+
+    for key in ("contact_time_s", "release_time_s"):
+        number(perf, key, src, "", positive=True)
+    for key in ("peak_grf_N", "com_velocity_ffc_mps", "com_velocity_release_mps",
+                "ball_release_velocity_mps", "impulse_Ns", "net_impulse_Ns"):
+        vector(perf, key, 2, src, "")
+    number(perf, "mass_kg", src, "", positive=True)
+    init = table(perf, "initial", src)
+    for key in ("front_toe", "com_velocity"):
+        vector(init, key, 2, src, "initial")
+    for key in ("trunk_angle", "trunk_angular_velocity"):
+        number(init, key, src, "initial")
+    joints = table(init, "joints", src, "initial")
+    for j in joints:
+        jt = table(joints, j, src, "initial.joints")
+        for key in ("angle", "velocity", "q"):
+            number(jt, key, src, f"initial.joints.{j}")
 
 
 def read_folder(path: str | Path) -> dict:
     """Read a performance folder: {"performance": dict, "angles": table, "grf": table, "markers": table}."""
     from fastbowl.errors import InputError
+    from fastbowl.schema import load_json
 
     p = Path(path)
     if not (p / "performance.json").is_file():
         raise InputError(str(p), "performance.json", "not a performance folder (no performance.json)")
-    perf = json.loads((p / "performance.json").read_text())
+    perf = load_json(p / "performance.json")
     if perf.get("format") != "fastbowl-performance":
         raise InputError(str(p / "performance.json"), "format", "not a fastbowl performance file")
     if perf.get("format_version") != FORMAT_VERSION:
         raise InputError(str(p / "performance.json"), "format_version",
                          f"version {perf.get('format_version')} (this fastbowl reads {FORMAT_VERSION})")
+    check_performance(perf, str(p / "performance.json"))
     out = {"performance": perf}
     for name in ("angles", "grf", "markers"):
         f = p / f"{name}.csv"
         if not f.is_file():
             raise InputError(str(p), f"{name}.csv", "missing")
-        out[name] = read_table(f)
+        out[name] = read_table(f, required=COLUMNS[name])
     return out

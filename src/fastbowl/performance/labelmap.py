@@ -71,7 +71,7 @@ def load_map(path: str | None) -> dict[str, list]:
         return out
     doc = load_toml(path)
     unknown_keys(doc, {"points"}, str(path), "", "table")
-    pts = table(doc, "points", str(path)) if "points" in doc else {}
+    pts = table(doc, "points", str(path))   # a map given must map something
     unknown_keys(pts, POINTS, str(path), "points", "point")
     for name, alts in pts.items():
         if isinstance(alts, str):

@@ -10,7 +10,6 @@ from. Everything is checked here, before anything is drawn or written, and a bad
 from __future__ import annotations
 
 import hashlib
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -79,32 +78,19 @@ class OutputFolder:
 
 
 def _read_json(folder: Path, name: str) -> dict:
-    path = folder / name
-    try:
-        data = json.loads(path.read_text())
-    except OSError as exc:
-        raise InputError(str(folder), name, f"cannot read: {exc.strerror}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(str(path), None, f"not valid JSON: {exc}") from None
-    if not isinstance(data, dict):
-        raise InputError(str(path), None, "not a JSON object")
-    return data
+    from fastbowl.schema import load_json
+
+    return load_json(folder / name)
 
 
 def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
-    try:
-        with open(path) as fh:
-            header = [h.strip() for h in fh.readline().strip().split(",")]
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    except OSError as exc:
-        raise InputError(str(path), None, f"cannot read: {exc.strerror}") from None
-    except ValueError as exc:
-        raise InputError(str(path), None, f"not a numeric CSV: {exc}") from None
-    if not header or header[0] != "time":
+    from fastbowl.schema import read_csv
+
+    cols = read_csv(path, required=("time",), increasing="time", min_rows=2)
+    header = list(cols)
+    if header[0] != "time":
         raise InputError(str(path), "time", "the first column must be 'time'")
-    if data.shape[0] < 2 or data.shape[1] != len(header):
-        raise InputError(str(path), None, "needs a header and at least two rows of as many columns")
-    return header, data
+    return header, np.column_stack([cols[h] for h in header])
 
 
 def _pairs(path: Path, header: list[str], data: np.ndarray, sx: str = "_x", sy: str = "_y") -> dict:

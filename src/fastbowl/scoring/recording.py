@@ -9,7 +9,6 @@ keeps only the front foot contact phase, FFC -> recorded release, on the recordi
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -188,12 +187,9 @@ def _target_value(src: str, key: str, raw, kind: str):
 def read_targets(path: str | Path) -> Targets:
     """A :class:`Targets` from a TOML file; unknown keys, other units, bad values -> InputError."""
     src = str(path)
-    try:
-        data = tomllib.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise InputError(src, None, "no such file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(src, None, f"not valid TOML: {exc}") from None
+    from fastbowl.schema import load_toml
+
+    data = load_toml(path)
     vals: dict[str, Any] = {}
     sources = {}
     for key, raw in data.items():

@@ -366,10 +366,9 @@ def read_from(from_dir) -> tuple[Path, dict]:
         if not p.is_file():
             raise InputError(str(p), None, "not found: --from needs a finished study folder "
                                            "(study.json and bowler.toml)")
-    try:
-        data = json.loads(js.read_text())
-    except (OSError, ValueError) as exc:
-        raise InputError(str(js), None, f"not readable JSON: {exc}") from None
+    from fastbowl.schema import load_json
+
+    data = load_json(js, kind="study.json")
     for key in ("study", "constraints"):
         if key not in data:
             raise InputError(str(js), key, "missing (not a fastbowl optimise study.json)")

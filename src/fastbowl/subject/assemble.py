@@ -11,7 +11,6 @@ was copied, not measured (docs/bowler-format.md).
 from __future__ import annotations
 
 import copy
-import json
 import math
 from pathlib import Path
 
@@ -37,18 +36,18 @@ def load_base(name_or_path: str) -> tuple[dict, str]:
     if "torque" not in data:
         # the thesis's [torque] section: the built-in bowler's own
         data["torque"] = load_toml(builtin_path("felton2014"))["torque"]
+    from fastbowl.bowler import validate
+
+    validate(data, str(path))   # the base is a whole bowler: the bowler file's own checks
     return data, label
 
 
 def read_fit(path: str | Path) -> dict:
     """A fit-strength JSON, checked: the nine parameters as finite numbers."""
     src = str(path)
-    try:
-        fit = json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise InputError(src, None, "file not found") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(src, None, f"not valid JSON: {exc}") from None
+    from fastbowl.schema import load_json
+
+    fit = load_json(path, kind="fit-strength JSON")
     for key in FIT_KEYS:
         v = fit.get(key) if isinstance(fit, dict) else None
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):

@@ -96,7 +96,8 @@ def read_dynamometer_csv(path: str | Path) -> DynamometerData:
         if not any(cell.strip() for cell in row):
             continue
         if len(row) < len(header):
-            row = row + [""] * (len(header) - len(row))
+            raise InputError(src, f"line {lineno}", f"{len(row)} values for {len(header)} columns "
+                             "(a truncated or damaged row?)")
         values = []
         for col in REQUIRED:
             cell = row[index[col]]

@@ -1,0 +1,1 @@
+"""The tests folder is on sys.path (for the shared helpers here, e.g. ``pinned``)."""
