@@ -43,4 +43,5 @@ def good(tmp_path_factory) -> Path:
     (d / "markers.toml").write_text("[points]\nfront_toe = [\"LTOE\"]\n")
     for kind in ("determine", "match", "technique"):
         shutil.copytree(TESTS / "report" / "fixtures" / kind, d / "out" / kind)
+    shutil.copy(builtin_path("felton2014"), d / "out" / "technique" / "bowler.toml")  # for --from
     return d

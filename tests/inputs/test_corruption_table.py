@@ -232,5 +232,34 @@ def test_damaged_input_is_refused(good, tmp_path, kind, rel, inner, damage, argv
     msg = err.getvalue()
     assert status == 2, f"{kind} / {damage.__name__} / {' '.join(args)}: exit {status}\n{msg}"
     assert "Traceback" not in msg, msg
-    assert str(target) in msg, f"the message does not name {target}:\n{msg}"
+    assert str(damaged) in msg, f"the message does not name {damaged}:\n{msg}"
     assert list(out.parent.iterdir()) == [], f"written: {list(out.parent.iterdir())}"
+
+
+def test_the_undamaged_inputs_pass_the_checks(good):
+    """The control: each reader of the table accepts the undamaged file (so each refusal above
+    is the damage's)."""
+    from fastbowl.bowler import load_bowler
+    from fastbowl.cli.match import _read_bounds
+    from fastbowl.cli.simulate import _read_activations, _read_torques
+    from fastbowl.performance.c3d_read import read_c3d
+    from fastbowl.performance.labelmap import load_map
+    from fastbowl.report.folders import read_folder as read_output
+    from fastbowl.scoring import read_recording, read_targets
+    from fastbowl.subject.dynamometer import read_dynamometer_csv
+
+    load_bowler(good / "bowler.toml")
+    read_targets(good / "targets.toml")
+    read_recording(good / "perf")
+    read_c3d(str(good / "trial.c3d"))
+    read_dynamometer_csv(good / "dynamometer.csv")
+    assert _read_torques(str(good / "torques.csv")).shape == (3, 14)
+    assert "front_knee_extension" in _read_activations(str(good / "activations.toml"))
+    assert _read_bounds(str(good / "bounds.toml"))
+    load_map(str(good / "markers.toml"))
+    for kind in ("determine", "match", "technique"):
+        read_output(good / "out" / kind)
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main(["fourier", str(good / "perf"), "--out", str(good / "scratch" / "trunk.toml")]) == 0
+        assert main(["inertia", str(good / "measurements.txt"), "--body-fat", "10",
+                     "--out", str(good / "scratch" / "inertia.toml")]) == 0

@@ -158,7 +158,7 @@ def check_performance(perf: dict, src: str) -> None:
     joints = table(init, "joints", src, "initial")
     for j in joints:
         jt = table(joints, j, src, "initial.joints")
-        for key in ("angle", "velocity", "q"):
+        for key in ("angle", "velocity"):
             number(jt, key, src, f"initial.joints.{j}")
 
 
