@@ -72,10 +72,75 @@ def _cpu_model() -> str | None:
     return _platform.processor() or None
 
 
+#: the libm functions the compiled simulator calls (numba lowers math.* to these symbols)
+LIBM_FUNCTIONS = ("exp", "log", "sin", "cos", "tan", "atan", "atan2", "pow", "sqrt", "tanh")
+
+
+def libm_fingerprint(n: int = 4000) -> str | None:
+    """A digest of what this process's libm returns for ``n`` awkward arguments of each of
+    :data:`LIBM_FUNCTIONS`, called as the compiled simulator calls them (the C symbols, with the
+    variant glibc picks for this CPU). Two processes with the same fingerprint and the same
+    locked versions give the same figures to the bit; a different one means a different libm or
+    libm variant (docs/simulator.md "How far two installs may differ"). None where libm cannot
+    be loaded."""
+    import ctypes
+    import ctypes.util
+    import struct
+
+    try:
+        lib = ctypes.CDLL(ctypes.util.find_library("m") or "libm.so.6")
+    except OSError:
+        return None
+    h = hashlib.sha256()
+    xs = [((i * 0.6180339887498949) % 1.0) * 20.0 - 10.0 + i * 1e-9 for i in range(n)]
+    for name in LIBM_FUNCTIONS:
+        f = getattr(lib, name)
+        two = name in ("atan2", "pow")
+        f.restype = ctypes.c_double
+        f.argtypes = [ctypes.c_double] * (2 if two else 1)
+        for i, x in enumerate(xs):
+            if two:
+                v = f(abs(x) + 0.5, xs[-1 - i] * 0.3) if name == "pow" else f(x, xs[-1 - i])
+            else:
+                v = f(abs(x) + 1e-3 if name in ("log", "sqrt") else x)
+            h.update(struct.pack("<d", v))
+    return h.hexdigest()[:16]
+
+
+def numeric_identity() -> tuple:
+    """What decides a process's figures beyond the inputs: the libm fingerprint and the
+    versions of fastbowl and :data:`LIBRARIES`."""
+    return (libm_fingerprint(),) + tuple(versions().items())
+
+
+def check_homogeneous(client, where: str) -> None:
+    """Refuse a Dask cluster whose workers would score a point differently from this process
+    (another libm or libm variant, or other library versions): an adaptive step flipped by one
+    ulp sends the search elsewhere, so the answer would depend on which worker scored which
+    candidate. ``FASTBOWL_HETEROGENEOUS_CLUSTER=1`` accepts such a cluster anyway."""
+    from fastbowl.errors import InputError
+
+    if os.environ.get("FASTBOWL_HETEROGENEOUS_CLUSTER") == "1":
+        return
+    here = numeric_identity()
+    there = client.run(numeric_identity)
+    odd = {w: dict(zip(["libm_fingerprint"] + [k for k, _ in here[1:]],
+                       [v[0]] + [x for _, x in v[1:]]))
+           for w, v in there.items() if tuple(tuple(x) if isinstance(x, list) else x for x in v) != here}
+    if odd:
+        w, ident = next(iter(odd.items()))
+        mine = dict(zip(["libm_fingerprint"] + [k for k, _ in here[1:]], [here[0]] + [x for _, x in here[1:]]))
+        raise InputError(where, "workers", f"{len(odd)} of {len(there)} worker(s) compute differently "
+                         f"from this process (e.g. {w}: {ident}; here: {mine}): the cluster must be "
+                         "homogeneous (same locked versions, same libm; docs/simulator.md \"How far "
+                         "two installs may differ\"), or set FASTBOWL_HETEROGENEOUS_CLUSTER=1")
+
+
 def platform_info() -> dict[str, str | None]:
     return {"system": _platform.system(), "release": _platform.release(),
             "machine": _platform.machine(), "python": _platform.python_version(),
-            "libc": " ".join(_platform.libc_ver()).strip() or None, "cpu": _cpu_model()}
+            "libc": " ".join(_platform.libc_ver()).strip() or None, "cpu": _cpu_model(),
+            "libm_fingerprint": libm_fingerprint()}
 
 
 def _files(item) -> list[Path]:

@@ -137,6 +137,24 @@ def test_provenance(tmp_path, fixture_folders, copy_of):
     assert re.search(r"seed</td><td>7<", text)
 
 
+def test_provenance_table_of_a_run(tmp_path, torque_run, copy_of):
+    """A run folder's summary.json ``provenance`` (what `fastbowl simulate` writes) is shown:
+    versions, platform, each input file with its hash, the command line and the date."""
+    from fastbowl.bowler import builtin_path
+    from fastbowl.provenance import provenance
+
+    run = copy_of(torque_run, "run")
+    s = json.loads((run / "summary.json").read_text())
+    s["provenance"] = provenance({"bowler": "felton2014"}, argv=["simulate", "--out", "run"])
+    (run / "summary.json").write_text(json.dumps(s))
+    text = report(tmp_path, run)
+    p = s["provenance"]
+    assert sha256(builtin_path("felton2014")) in text
+    assert f"numba {p['versions']['numba']}" in text and p["platform"]["machine"] in text
+    assert "fastbowl simulate --out run" in text and p["date_utc"] in text
+    assert "other keys recorded" not in text or "provenance</td>" not in text
+
+
 def test_several_folders_compared(tmp_path, torque_run, copy_of):
     other = copy_of(torque_run, "optimum")
     text = report(tmp_path, torque_run, other)

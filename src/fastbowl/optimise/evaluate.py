@@ -203,6 +203,13 @@ class DaskEvaluator:
                              f"cannot connect to the Dask scheduler {scheduler!r} ({exc})") from None
         self.workers = max(1, sum(self.client.nthreads().values()))
         self._fun_future = None
+        from fastbowl.provenance import check_homogeneous
+
+        try:   # the same seed gives the same answer only on workers that compute alike
+            check_homogeneous(self.client, f"--scheduler {scheduler}")
+        except InputError:
+            self.close()
+            raise
 
     def __call__(self, X: np.ndarray) -> list[Score]:
         xs = list(X)
