@@ -99,7 +99,12 @@ def load_bowler(name_or_path: str | Path) -> Bowler:
 def validate(data: dict, src: str) -> None:
     """Check structure, names and values; raise InputError on the first problem."""
     unknown_keys(data, _TOP, src, "")
-    unknown_keys(table(data, "meta", src), _META, src, "meta")
+    meta = table(data, "meta", src)
+    unknown_keys(meta, _META, src, "meta")
+    if "format_version" in meta and (isinstance(meta["format_version"], bool)
+                                     or meta["format_version"] != 1):
+        raise InputError(src, "meta.format_version",
+                         f"must be 1 (the format this fastbowl reads), got {meta['format_version']!r}")
     g = table(data, "gravity", src)
     unknown_keys(g, {"g", "source"}, src, "gravity")
     number(g, "g", src, "gravity")
@@ -117,6 +122,7 @@ def validate(data: dict, src: str) -> None:
             for k in ("mtp_heel", "triangle_angle", "com_along_heel"):
                 number(t, k, src, w, positive=True)
             number(t, "com_normal", src, w)
+            number(t, "com", src, w, nonneg=True, required=False)
             # optional printed values of keys the file reads otherwise (with the table's reasoning)
             if "thesis_value" in t:
                 tv = table(t, "thesis_value", src, w)

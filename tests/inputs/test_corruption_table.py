@@ -14,7 +14,6 @@ import contextlib
 import io
 import re
 import shutil
-from pathlib import Path
 
 import pytest
 
@@ -263,3 +262,40 @@ def test_the_undamaged_inputs_pass_the_checks(good):
         assert main(["fourier", str(good / "perf"), "--out", str(good / "scratch" / "trunk.toml")]) == 0
         assert main(["inertia", str(good / "measurements.txt"), "--body-fat", "10",
                      "--out", str(good / "scratch" / "inertia.toml")]) == 0
+
+
+def test_every_number_of_the_bowler_file_is_checked():
+    """Each of the built-in bowler file's ~2,000 numbers, replaced by NaN and by a string, is
+    refused with an InputError naming its key (no number is read unchecked)."""
+    import math
+    import tomllib
+
+    from fastbowl.bowler import builtin_path, validate
+    from fastbowl.errors import InputError
+
+    data = tomllib.loads(builtin_path("felton2014").read_text())
+    leaves = []
+
+    def walk(d, path):
+        items = d.items() if isinstance(d, dict) else enumerate(d) if isinstance(d, list) else ()
+        for k, v in items:
+            if isinstance(v, (dict, list)):
+                walk(v, path + [k])
+            elif isinstance(v, (int, float)) and not isinstance(v, bool):
+                leaves.append((d, k, ".".join(map(str, path + [k]))))
+
+    walk(data, [])
+    assert len(leaves) > 1500
+    unchecked = []
+    for parent, key, name in leaves:
+        old = parent[key]
+        for bad in (math.nan, "x"):
+            parent[key] = bad
+            try:
+                validate(data, "b.toml")
+                unchecked.append(f"{name} = {bad!r}")
+            except InputError as exc:
+                assert exc.source == "b.toml" and exc.field, exc
+        parent[key] = old
+    validate(data, "b.toml")
+    assert not unchecked, unchecked

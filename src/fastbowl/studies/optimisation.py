@@ -31,7 +31,6 @@ maximum (6.2.2). Reference: docs/optimise-studies.md.
 
 from __future__ import annotations
 
-import json
 import math
 import tempfile
 import time
