@@ -102,5 +102,5 @@ def test_an_empty_or_broken_file_is_refused(tmp_path, text, reason):
 
 
 def test_a_missing_file_is_refused(tmp_path):
-    with pytest.raises(InputError, match="no such file"):
+    with pytest.raises(InputError, match="file not found"):
         read_targets(tmp_path / "nothing.toml")
