@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 
 from fastbowl.cli import main
+from fastbowl.provenance import without_volatile
 
 pytestmark = pytest.mark.timeout(600)
 
@@ -69,7 +70,9 @@ def run_a(folders, tmp_path_factory):
 
 
 def _doc(out):
-    d = json.loads((out / "determine.json").read_text())
+    """determine.json less what differs from one run to the next (wall time; provenance's date
+    and command line)."""
+    d = without_volatile(json.loads((out / "determine.json").read_text()))
     d.pop("wall_s")
     return d
 
