@@ -9,7 +9,11 @@
 - ``inputs``: role -> list of ``{"path", "sha256"}`` for every input file read (a bowler given by
   name is the packaged file; a performance folder is every file in it, sorted by name);
 - ``seed`` (None where the command draws nothing at random);
-- ``date_utc`` (ISO 8601, seconds) and ``platform`` (machine, system, Python, CPU model).
+- ``date_utc`` (ISO 8601, seconds) and ``platform`` (system, release, machine, Python, libc,
+  CPU model, ``libm_fingerprint``: :func:`libm_fingerprint`).
+
+``fastbowl --version`` prints :func:`version_text`; a Dask cluster is refused unless every worker
+has this process's :func:`numeric_identity` (:func:`check_homogeneous`).
 
 Two runs of the same command on the same inputs differ only in ``date_utc`` (and ``command``
 where the output folder's name differs): :data:`VOLATILE` lists the keys a comparison of two
@@ -122,18 +126,20 @@ def check_homogeneous(client, where: str) -> None:
 
     if os.environ.get("FASTBOWL_HETEROGENEOUS_CLUSTER") == "1":
         return
-    here = numeric_identity()
-    there = client.run(numeric_identity)
-    odd = {w: dict(zip(["libm_fingerprint"] + [k for k, _ in here[1:]],
-                       [v[0]] + [x for _, x in v[1:]]))
-           for w, v in there.items() if tuple(tuple(x) if isinstance(x, list) else x for x in v) != here}
+    here = _named(numeric_identity())
+    there = {w: _named(v) for w, v in client.run(numeric_identity).items()}
+    odd = {w: v for w, v in there.items() if v != here}
     if odd:
         w, ident = next(iter(odd.items()))
-        mine = dict(zip(["libm_fingerprint"] + [k for k, _ in here[1:]], [here[0]] + [x for _, x in here[1:]]))
         raise InputError(where, "workers", f"{len(odd)} of {len(there)} worker(s) compute differently "
-                         f"from this process (e.g. {w}: {ident}; here: {mine}): the cluster must be "
+                         f"from this process (e.g. {w}: {ident}; here: {here}): the cluster must be "
                          "homogeneous (same locked versions, same libm; docs/simulator.md \"How far "
                          "two installs may differ\"), or set FASTBOWL_HETEROGENEOUS_CLUSTER=1")
+
+
+def _named(identity) -> dict:
+    """numeric_identity() as {"libm_fingerprint": ..., "fastbowl": ..., "numpy": ...}."""
+    return {"libm_fingerprint": identity[0], **{k: v for k, v in identity[1:]}}
 
 
 def platform_info() -> dict[str, str | None]:
