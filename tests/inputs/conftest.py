@@ -18,7 +18,7 @@ def good(tmp_path_factory) -> Path:
     """A folder holding a valid file (or folder) of each kind: bowler.toml, targets.toml,
     trial.c3d, perf/ (``fastbowl process`` of trial.c3d), measurements.txt, dynamometer.csv,
     torques.csv, activations.toml, bounds.toml, markers.toml, fit.json, sec.json, inertia.toml,
-    and an output folder of each kind the report reads (summary.json's run folder aside)."""
+    and an output folder of each kind the report reads (out/run, out/match, ...)."""
     from kinematic_trial import kinematic_result
     from synthetic import make_data, write_csv
 
@@ -44,4 +44,5 @@ def good(tmp_path_factory) -> Path:
     for kind in ("determine", "match", "technique"):
         shutil.copytree(TESTS / "report" / "fixtures" / kind, d / "out" / kind)
     shutil.copy(builtin_path("felton2014"), d / "out" / "technique" / "bowler.toml")  # for --from
+    assert main(["simulate", "--bowler", "felton2014", "--mode", "angle", "--out", str(d / "out" / "run")]) == 0
     return d

@@ -178,6 +178,9 @@ TABLE = [
      [["process", "{good}/trial.c3d", "--bowler", "felton2014", "--markers", "{f}", "--out", "{out}"]]),
     ("C3D", "trial.c3d", None, C3D_DAMAGES,
      [["process", "{f}", "--bowler", "felton2014", "--out", "{out}"], ["c3d-info", "{f}"]]),
+    ("summary.json", "out/run", "summary.json", REPORT_JSON_DAMAGES, [["report", "{f}", "--out", "{out}"]]),
+    ("run grf.csv", "out/run", "grf.csv", [truncated, latin1, csv_cell(3, 1, "nan"), csv_swap_rows(2, 3)],
+     [["report", "{f}", "--out", "{out}"]]),
     ("determine.json", "out/determine", "determine.json", REPORT_JSON_DAMAGES,
      [["report", "{f}", "--out", "{out}"]]),
     ("match.json", "out/match", "match.json", REPORT_JSON_DAMAGES, [["report", "{f}", "--out", "{out}"]]),
@@ -256,7 +259,7 @@ def test_the_undamaged_inputs_pass_the_checks(good):
     assert "front_knee_extension" in _read_activations(str(good / "activations.toml"))
     assert _read_bounds(str(good / "bounds.toml"))
     load_map(str(good / "markers.toml"))
-    for kind in ("determine", "match", "technique"):
+    for kind in ("run", "determine", "match", "technique"):
         read_output(good / "out" / kind)
     with contextlib.redirect_stdout(io.StringIO()):
         assert main(["fourier", str(good / "perf"), "--out", str(good / "scratch" / "trunk.toml")]) == 0
