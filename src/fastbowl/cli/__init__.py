@@ -11,7 +11,6 @@ import argparse
 import importlib
 import sys
 
-from fastbowl import __version__
 from fastbowl.errors import InputError
 
 # One entry per command module (add yours here).
@@ -35,12 +34,23 @@ COMMAND_MODULES = (
 )
 
 
+class _Version(argparse.Action):
+    """``--version``: the versions, looked up only when asked for."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from fastbowl.provenance import version_text
+
+        print(version_text())
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="fastbowl",
         description="Subject-specific simulation of the front foot contact phase of fast bowling.",
     )
-    parser.add_argument("--version", action="version", version=f"fastbowl {__version__}")
+    parser.add_argument("--version", action=_Version, nargs=0,
+                        help="print the versions of fastbowl, numpy, scipy, numba and llvmlite")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in COMMAND_MODULES:
         importlib.import_module(f"fastbowl.cli.{name}").register(sub)

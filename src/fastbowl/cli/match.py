@@ -35,17 +35,9 @@ def register(subparsers) -> None:
 
 
 def _read_bounds(path):
-    import tomllib
-    from pathlib import Path
+    from fastbowl.schema import load_toml
 
-    from fastbowl.errors import InputError
-
-    try:
-        data = tomllib.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise InputError(path, None, "no such file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(path, None, f"not valid TOML: {exc}") from None
+    data = load_toml(path)
     flat = {}
 
     def walk(d, prefix):
@@ -56,6 +48,10 @@ def _read_bounds(path):
             else:
                 flat[name] = v
     walk(data, "")
+    if not flat:
+        from fastbowl.errors import InputError
+
+        raise InputError(path, None, 'no bounds in the file (expected "name" = [low, high])')
     return flat
 
 
@@ -192,6 +188,10 @@ def run(args: argparse.Namespace) -> int:
         "bowler": bowler.name,
         "reproduce": reproduce,
     }
+    from fastbowl.provenance import provenance
+
+    out["provenance"] = provenance({"bowler": args.bowler, "performance": args.performance,
+                                    "targets": args.targets, "bounds": args.bounds}, seed=args.seed)
     with atomic_output_dir(args.out) as tmp:
         write_bowler(bowler, table, x, sim, tmp / "bowler.toml", how)
         write_json(tmp / "match.json", out)

@@ -31,7 +31,6 @@ maximum (6.2.2). Reference: docs/optimise-studies.md.
 
 from __future__ import annotations
 
-import json
 import math
 import tempfile
 import time
@@ -366,10 +365,9 @@ def read_from(from_dir) -> tuple[Path, dict]:
         if not p.is_file():
             raise InputError(str(p), None, "not found: --from needs a finished study folder "
                                            "(study.json and bowler.toml)")
-    try:
-        data = json.loads(js.read_text())
-    except (OSError, ValueError) as exc:
-        raise InputError(str(js), None, f"not readable JSON: {exc}") from None
+    from fastbowl.schema import load_json
+
+    data = load_json(js, kind="study.json")
     for key in ("study", "constraints"):
         if key not in data:
             raise InputError(str(js), key, "missing (not a fastbowl optimise study.json)")
@@ -556,6 +554,10 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
                                "evaluations": int(d["res"].nfev)} for d in per_run]
             data["optimum_com_vx_mps"] = best["v"]
             data["baseline_com_vx_mps"] = float(sim.bowler["initial"]["com_velocity"][0])
+        from fastbowl.provenance import provenance
+
+        data["provenance"] = provenance({"bowler": None if from_dir else bowler, "from": from_dir},
+                                        seed=search.get("seed"))
         with atomic_output_dir(out) as tmp:
             (tmp / "bowler.toml").write_text(written.read_text())
             write_json(tmp / "study.json", data)
