@@ -59,7 +59,7 @@ DIFFERENTIAL_ACTIVATION_VELOCITIES = ("contractile", "joint")
 FRONT_MTP_MODELS = ("spring", "locked")
 _TOP = {"meta", "gravity", "segments", "wobbling", "contact", "ball", "trunk_functions", "drivers",
         "reference_trunk",
-        "initial", "release", "torque"}
+        "initial", "release", "torque", "anchors"}
 
 
 @dataclass
@@ -231,6 +231,18 @@ def validate(data: dict, src: str) -> None:
 
     if "torque" in data:
         validate_torque(table(data, "torque", src), src)
+    if "anchors" in data:
+        validate_anchors(table(data, "anchors", src), src)
+
+
+def validate_anchors(tab: dict, src: str) -> None:
+    """[anchors]: the printed or determined values matching's bounds are anchored to
+    (docs/match.md); ``values`` maps a matching parameter name to a finite number (the names are
+    checked by fastbowl.studies.matching)."""
+    unknown_keys(tab, {"source", "reasoning", "values"}, src, "anchors")
+    vals = table(tab, "values", src, "anchors") if "values" in tab else {}
+    for k in vals:
+        number(vals, k, src, "anchors.values")
 
 
 def validate_torque(tab: dict, src: str) -> None:

@@ -110,7 +110,8 @@ def run(args: argparse.Namespace) -> int:
     from fastbowl.optimise import minimize
     from fastbowl.scoring import read_recording, read_targets
     from fastbowl.simulate.simulator import Simulator
-    from fastbowl.studies.matching import MatchObjective, inert_parameters, matching_table
+    from fastbowl.studies.matching import (MatchObjective, anchors_after, inert_parameters,
+                                           matching_table)
     from fastbowl.studies.write_bowler import write_bowler
 
     if args.evaluations < 1:
@@ -193,7 +194,8 @@ def run(args: argparse.Namespace) -> int:
         "reproduce": reproduce,
     }
     with atomic_output_dir(args.out) as tmp:
-        write_bowler(bowler, table, x, sim, tmp / "bowler.toml", how)
+        write_bowler(bowler, table, x, sim, tmp / "bowler.toml", how,
+                     anchors=anchors_after(sim, table, x))
         write_json(tmp / "match.json", out)
         if args.plot:
             from fastbowl.report.match_figures import write_match_figures

@@ -8,8 +8,9 @@ from fastbowl.scoring.components import (COMPONENTS, DETERMINATION_COMPONENTS, M
                                          kinematic_score_determination, kinematic_score_matching,
                                          matching_score, rms, s1_force, s2_com, s3_trunk, s4_ball,
                                          s4_ball_speed, s5_time, s6_joints, trials_score)
-from fastbowl.scoring.penalties import (PenaltyRule, angular_velocity_peaks, apply_penalties,
-                                        determination_table, matching_table, optimisation_table,
+from fastbowl.scoring.penalties import (FFC_FORCE_N, PenaltyRule, angular_velocity_peaks,
+                                        apply_penalties, determination_table, foot_contact_quantities,
+                                        foot_contact_rows, matching_table, optimisation_table,
                                         penalty_quantities)
 from fastbowl.scoring.recording import (TARGET_KEYS, Recording, Targets, read_recording,
                                         read_targets)
@@ -17,7 +18,8 @@ from fastbowl.scoring.score import release_state, score
 from fastbowl.scoring.timebase import resample, resample_angle, window, window_end
 
 __all__ = [
-    "COMPONENTS", "DETERMINATION_COMPONENTS", "MATCHING_COMPONENTS", "PenaltyRule", "Recording",
+    "COMPONENTS", "DETERMINATION_COMPONENTS", "FFC_FORCE_N", "foot_contact_quantities",
+    "foot_contact_rows", "MATCHING_COMPONENTS", "PenaltyRule", "Recording",
     "TARGET_KEYS", "Targets", "angular_velocity_peaks", "apply_penalties", "combine",
     "defined_score", "determination_score", "determination_table", "kinematic_score_determination",
     "kinematic_score_matching", "landing_distance",

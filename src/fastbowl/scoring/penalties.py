@@ -5,8 +5,10 @@ A table is a tuple of :class:`PenaltyRule` rows: a penalty quantity (a name that
 beyond it. The quantities of the simulation itself (foot movement, bouncing, wobbling masses,
 Table 8.2 ranges) are computed in one place, ``fastbowl.simulate.penalties``: they are already
 the excess over the thesis's limit (0 inside it), so their rows have bound 0 and name the limit
-in ``note``. :func:`penalty_quantities` adds the three this layer needs: whether the ball was
-released and the peak bowling-shoulder and bowling-wrist angular velocities (9.2.1).
+in ``note``. :func:`penalty_quantities` adds the five this layer needs: whether the ball was
+released, the peak bowling-shoulder and bowling-wrist angular velocities (9.2.1), and the front
+foot's vertical and heel force at t = 0 (:data:`FFC_FORCE_N`; the matching rows of
+:func:`foot_contact_rows`).
 
 Signs: in determination and matching the penalty is added to the score (% per unit, positive);
 in the optimisations of chapter 9 it is added to the objective, the ball release speed (m/s per
@@ -22,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fastbowl.performance.forceplates import CONTACT_THRESHOLD_N
 from fastbowl.simulate.penalties import (ANGLE_BOUNDS_DEG, FOOT_HORIZONTAL_LIMIT_M,
                                          FOOT_VERTICAL_LIMIT_M, WOBBLING_LIMITS_M, penalties)
 
@@ -35,6 +38,10 @@ NOT_RELEASED_PERCENT = 100.0  # the run ended (max_time or divergence) without r
 JOINT_PER_DEG_MATCHING = 1.0          # 8.3.2: 1 % per degree beyond Table 8.2
 JOINT_PER_DEG_OPTIMISATION = -1.0     # 9.2.1: -1 per degree beyond Table 8.2
 ANGULAR_VELOCITY_PER_DEG_S = -1.0     # 9.2.1: -1 per deg/s beyond the matched run's peak
+
+#: the thesis's front foot contact: the first frame with the vertical force above 25 N (5.5.1)
+FFC_FORCE_N = CONTACT_THRESHOLD_N
+FFC_PER_N = 1.0             # 1 % per N of front vertical force over 25 N / of heel force at t = 0
 
 #: joints whose peak angular velocity 9.2.1 caps
 CAPPED_JOINTS = ("bowling_shoulder", "bowling_wrist")
@@ -99,10 +106,27 @@ def determination_table(*, foot_per_m: float = FOOT_PER_M, wobbling_per_m: float
                                     off_ground_percent, not_released_percent))
 
 
-def matching_table(*, joint_per_deg: float = JOINT_PER_DEG_MATCHING, **sizes) -> tuple[PenaltyRule, ...]:
-    """8.3.2 (torque-driven matching): the rows of 7.3.2 plus 1 % per degree beyond Table 8.2.
+def foot_contact_rows(per_n: float = FFC_PER_N) -> tuple[PenaltyRule, ...]:
+    """fastbowl's two matching rows (the thesis prints none): the run's start must be a front
+    foot contact. The thesis's FFC is the first frame with the vertical force above 25 N (5.5.1)
+    and its bowler lands mid-foot first (10.1.1); the 8.2.1 initial-condition offsets turn the
+    foot about the toe, so without these rows a match may start inside the contact (with the
+    built-in foot, under 25 N at t = 0 lands the MTP before the heel: docs/front-foot.md)."""
+    return (
+        PenaltyRule("ffc_vertical_force_excess_N", "N", 0.0, per_n, "5.5.1 (fastbowl)", False,
+                    f"front vertical force at t = 0 above {FFC_FORCE_N:g} N (1 % per N)"),
+        PenaltyRule("ffc_heel_force_N", "N", 0.0, per_n, "10.1.1 (fastbowl)", False,
+                    "front heel already loaded at t = 0 (1 % per N)"),
+    )
+
+
+def matching_table(*, joint_per_deg: float = JOINT_PER_DEG_MATCHING, ffc_per_n: float = FFC_PER_N,
+                   **sizes) -> tuple[PenaltyRule, ...]:
+    """8.3.2 (torque-driven matching): the rows of 7.3.2, 1 % per degree beyond Table 8.2, and
+    the two front-foot-contact rows of :func:`foot_contact_rows` (fastbowl's).
     ``sizes``: the keyword arguments of :func:`determination_table`."""
-    return determination_table(**sizes) + tuple(_joint_rows(joint_per_deg, "8.3.2"))
+    return (determination_table(**sizes) + tuple(_joint_rows(joint_per_deg, "8.3.2"))
+            + foot_contact_rows(ffc_per_n))
 
 
 def optimisation_table(shoulder_peak_deg_s: float, wrist_peak_deg_s: float, *,
@@ -159,9 +183,19 @@ def end_time(result) -> float:
 def penalty_quantities(result) -> dict[str, float]:
     """Every penalty quantity of a simulation result over FFC -> release (or the run's end):
     ``fastbowl.simulate.penalties.penalties`` plus ``not_released`` (0/1) and the peak angular
-    velocities of :data:`CAPPED_JOINTS`."""
+    velocities of :data:`CAPPED_JOINTS` and :func:`foot_contact_quantities`."""
     t_end = end_time(result)
     out = dict(penalties(result, t_end))
     out["not_released"] = 0.0 if result.release_time is not None else 1.0
     out.update(angular_velocity_peaks(result.time, result.joint_angles, t_end))
+    out.update(foot_contact_quantities(result))
     return out
+
+
+def foot_contact_quantities(result) -> dict[str, float]:
+    """The quantities of :func:`foot_contact_rows` from a run's first output sample (N): the
+    front vertical force above :data:`FFC_FORCE_N`, and the heel's vertical force."""
+    f0 = float(np.asarray(result.grf["front_total"])[0, 1])
+    h0 = float(np.asarray(result.grf["front_heel"])[0, 1])
+    return {"ffc_vertical_force_excess_N": max(0.0, f0 - FFC_FORCE_N),
+            "ffc_heel_force_N": max(0.0, h0)}

@@ -1,17 +1,22 @@
 """The matching study of chapter 8: the 119 parameters of section 8.2 and the score of eq 8.3.
 
 A study is a parameter table and a score function. :func:`matching_table` builds the table on a
-prepared torque-mode ``Simulator`` (bounds that are offsets or translations are relative to the
-bowler's own values); :class:`MatchObjective` runs one simulation per parameter vector and scores
-it with ``fastbowl.scoring.score(..., kind="matching")`` (eq 8.3 plus the 8.3.2 penalties, and
-the two front-foot-contact rows of :data:`FOOT_PENALTIES`) against
+prepared torque-mode ``Simulator``. The bounds that 8.2 gives relative to a value (the initial
+conditions, the trunk-function translations) and the windows fastbowl chooses for the passive
+and release values are anchored to the bowler file's ``[anchors]`` (the printed or determined
+values, kept by every match), never to the bowler's current values: a re-match searches the
+same box as the first match (:func:`anchored_centres`). A bowler without ``[anchors]`` anchors
+at its own values, and the first match writes them there. :class:`MatchObjective` runs one simulation per parameter vector and scores
+it with ``fastbowl.scoring.score(..., kind="matching")`` (eq 8.3 plus the 8.3.2 penalties and
+fastbowl's two front-foot-contact rows, ``fastbowl.scoring.foot_contact_rows``) against
 a :class:`~fastbowl.scoring.Recording` (``--performance``: all six components) or
 :class:`~fastbowl.scoring.Targets` (``--targets``: the components the targets define).
 
 The table (docs/match.md has it with every bound):
 
-- 10 initial conditions (8.2.1, ``initial`` offsets): COM velocity x, y +-0.1 m/s; trunk angle
-  and front ankle, knee and hip angles +-1 deg; their angular velocities +-1 rad/s.
+- 10 initial conditions (8.2.1, ``initial`` offsets from the bowler's value; the box is the
+  anchor's): COM velocity x, y +-0.1 m/s; trunk angle and front ankle, knee and hip angles
+  +-1 deg; their angular velocities +-1 rad/s.
 - 91 activation parameters (8.2.3, Table 8.1): 13 profiles x (a0, a1, ts1, tr1, a2, ts2, tr2);
   a0 in [0.25, 0.5] for the co-contracting front ankle, knee and hip, < 0.5 for the bowling
   shoulder; ts1 in [-0.035, 0.25] s ([-0.035, 0.2] s for the bowling shoulder); ts2 is the delay
@@ -19,18 +24,19 @@ The table (docs/match.md has it with every bound):
   ts1 + tr1 + 0.25 become [0, 0.25] s.
 - 10 trunk-function translations (8.2.5, ``trunk_shift``): the thesis's five functions, each
   shifted horizontally +-2 deg of trunk angle and vertically +-2 cm (the three lengths),
-  +-7.5 deg (pelvis orientation), +-5 deg (shoulder orientation). The bowler file's sixth
+  +-7.5 deg (pelvis orientation), +-5 deg (shoulder orientation) from the anchor's function
+  (``[anchors]`` holds the bowler's function's translation from it). The bowler file's sixth
   function, ``hip_shoulder_length`` (the shoulder centre's distance along the trunk from the hip
   centre, model.layout ``lsr``), is held at the bowler's values: the thesis's model has no such
   function and section 8.2.5 gives it no translation, so the 8.2.6 count stays 10.
 - 7 passive parameters (8.2.4, ``passive``): the front MTP stiffness and the six bowling-elbow
   parameters of eq 6.17. The thesis prints no bounds for them; fastbowl takes a factor of 2
-  either side of the bowler's value. With the bowler's ``front_mtp_model = "locked"`` the MTP
+  either side of the anchor (the printed value). With the bowler's ``front_mtp_model = "locked"`` the MTP
   joint is held at its initial angle and the stiffness has no effect on the run: it stays in the
   table (the 119 of 8.2.6) but :func:`inert_parameters` names it and the match writes the
   bowler's own value back.
 - 1 release parameter (8.2.2, ``release``): the bowler's release rule's parameter; the thesis
-  prints no window, fastbowl takes +-10 deg about the bowler's shoulder angle (or +-2 m about
+  prints no window, fastbowl takes +-10 deg about the anchor's shoulder angle (or +-2 m about
   its landing distance).
 """
 
@@ -43,7 +49,6 @@ import numpy as np
 from fastbowl.errors import InputError
 from fastbowl.model import layout as L
 from fastbowl.muscles.layout import ACTIONS
-from fastbowl.scoring import PenaltyRule
 from fastbowl.muscles.passive import EL_KD, EL_KS, EL_NAT, EL_P1, EL_P2, EL_P3, MTP_K
 from fastbowl.simulate.simulator import ACT_COLUMNS, IC_NAMES
 from fastbowl.studies.parameters import Parameter, ParameterTable
@@ -100,6 +105,80 @@ PHYSICAL = {
 }
 
 
+#: the parameters whose bounds are anchored (their name prefixes); activations are absolute
+ANCHORED = ("initial.", "trunk_shift.", "passive.", "release.")
+
+
+def _initial_value(ini: dict, name: str) -> tuple[float, float]:
+    """(the bowler file's value, sign of the offset) of ``initial.<name>``: an offset d of the
+    parameter moves the file's value by sign * d (anatomical joint offsets, q-values in the file)."""
+    if name in ("com_vx", "com_vy"):
+        return float(ini["com_velocity"][0 if name == "com_vx" else 1]), 1.0
+    if name in ("trunk_angle", "trunk_angular_velocity"):
+        return float(ini[name]), 1.0
+    joint, key = name.rsplit("_", 1)  # key: angle or velocity
+    return float(ini.get("joints", {}).get(joint, {}).get(key, 0.0)), float(L.ANATOMICAL_TO_Q[joint][0])
+
+
+def bowler_anchors(bowler) -> dict[str, float]:
+    """The bowler file's ``[anchors] values`` (parameter name -> value; docs/match.md)."""
+    return {str(k): float(v) for k, v in bowler.get("anchors", {}).get("values", {}).items()}
+
+
+def current_values(sim, name: str) -> float:
+    """The bowler's own value of an anchored parameter, in the anchor's units: the file's
+    [initial] value, the function's translation (0: the functions are the file's), the passive or
+    release value."""
+    base = sim._base
+    kind, rest = name.split(".", 1)
+    if kind == "initial":
+        return _initial_value(sim.bowler["initial"], rest)[0]
+    if kind == "trunk_shift":
+        return 0.0
+    if kind == "passive":
+        return float(base["pas"][dict((n, i) for n, i, _ in PASSIVE)[rest]])
+    return float(base["release_par"][0])
+
+
+def anchored_centres(sim, names) -> dict[str, float]:
+    """The centre of each anchored parameter's bounds, in the parameter's own space.
+
+    With an anchor A (``[anchors] values``): ``initial.*`` sign * (A - the file's value) (an
+    offset); ``trunk_shift.*`` -A (A is the file's function's translation from the anchor's, so
+    the offset -A restores the anchor); ``passive.*`` and ``release.*`` A. Without one, the
+    bowler's own value (0 for offsets and translations)."""
+    anchors = bowler_anchors(sim.bowler)
+    out = {}
+    for name in names:
+        kind, rest = name.split(".", 1)
+        cur = current_values(sim, name)
+        a = anchors.get(name)
+        if kind == "initial":
+            _, sign = _initial_value(sim.bowler["initial"], rest)
+            out[name] = 0.0 if a is None else sign * (a - cur)
+        elif kind == "trunk_shift":
+            out[name] = 0.0 if a is None else -a
+        else:
+            out[name] = cur if a is None else a
+    return out
+
+
+def anchors_after(sim, table: ParameterTable, x) -> dict[str, float]:
+    """The ``[anchors] values`` a matched bowler file carries: the bowler's anchors where it has
+    them, else its values before this match; each trunk-function translation plus this match's."""
+    anchors = bowler_anchors(sim.bowler)
+    out = {}
+    for p, v in zip(table, np.asarray(x, dtype=float)):
+        if not p.name.startswith(ANCHORED):
+            continue
+        a = anchors.get(p.name)
+        if p.name.startswith("trunk_shift."):
+            out[p.name] = (0.0 if a is None else a) + float(v)
+        else:
+            out[p.name] = current_values(sim, p.name) if a is None else a
+    return out
+
+
 def _act_kind(col: str) -> str:
     return {"a0": "activation_level", "a1": "activation_level", "a2": "activation_level",
             "tr1": "ramp_time", "tr2": "ramp_time", "ts1": "start_time", "ts2": "delay"}[col]
@@ -136,14 +215,26 @@ def matching_table(sim, overrides: dict | None = None, source: str | None = None
         raise InputError(source, "mode", "matching varies the torque-driven model (mode torque)")
     base = sim._base
     params: list[tuple[Parameter, str]] = []   # (parameter, physical kind or "")
+    anchors = bowler_anchors(sim.bowler)
+    known = ([f"initial.{n}" for n in IC_NAMES if n in INITIAL_BOUNDS]
+             + [f"trunk_shift.{f}.{d}" for f in TRUNK_SHIFT_BOUNDS for d in ("horizontal", "vertical")]
+             + [f"passive.{n}" for n, _, _ in PASSIVE] + [f"release.{_release_rule(sim)}"])
+    bad = sorted(set(anchors) - set(known))
+    if bad:
+        raise InputError(sim.bowler.path, f"anchors.values.{bad[0]}",
+                         "not an anchored matching parameter (names: docs/match.md)")
+    centre = anchored_centres(sim, known)
+    held = ("anchored to [anchors]" if anchors else "anchored to the bowler's own values "
+            "(no [anchors])")
 
     for name in IC_NAMES:
         if name not in INITIAL_BOUNDS:
             continue
         half, unit = INITIAL_BOUNDS[name]
-        params.append((Parameter(f"initial.{name}", unit, -half, half, "initial",
+        c = centre[f"initial.{name}"]
+        params.append((Parameter(f"initial.{name}", unit, c - half, c + half, "initial",
                                  (IC_NAMES.index(name),), source="8.2.1 (offset from the bowler's "
-                                 "[initial] value)"), ""))
+                                 f"[initial] value; the +- box {held})"), ""))
     act = base["act"]
     for r, action in enumerate(ACTIONS):
         for c, col in enumerate(ACT_COLUMNS):
@@ -152,28 +243,32 @@ def matching_table(sim, overrides: dict | None = None, source: str | None = None
                                      lo, hi, "activations", (r, c), source=src), _act_kind(col)))
     for fname, (h, v, unit) in TRUNK_SHIFT_BOUNDS.items():
         f = L.FUNC_SOURCES.index(fname)
-        params.append((Parameter(f"trunk_shift.{fname}.horizontal", "rad", -h, h, "trunk_shift",
-                                 (f, 0), source="8.2.5 (translation along the trunk angle)"), ""))
-        params.append((Parameter(f"trunk_shift.{fname}.vertical", unit, -v, v, "trunk_shift",
-                                 (f, 1), source="8.2.5 (translation of the function's value)"), ""))
-    pas = base["pas"]
+        ch, cv = centre[f"trunk_shift.{fname}.horizontal"], centre[f"trunk_shift.{fname}.vertical"]
+        params.append((Parameter(f"trunk_shift.{fname}.horizontal", "rad", ch - h, ch + h,
+                                 "trunk_shift", (f, 0), source="8.2.5 (translation along the trunk "
+                                 f"angle; {held})"), ""))
+        params.append((Parameter(f"trunk_shift.{fname}.vertical", unit, cv - v, cv + v,
+                                 "trunk_shift", (f, 1), source="8.2.5 (translation of the "
+                                 f"function's value; {held})"), ""))
     for pname, idx, unit in PASSIVE:
-        val = float(pas[idx])
+        val = centre[f"passive.{pname}"]
         if not (math.isfinite(val) and val > 0):
-            raise InputError(sim.bowler.path, f"torque.passive.{pname}",
+            where = (f"anchors.values.passive.{pname}" if f"passive.{pname}" in anchors
+                     else f"torque.passive.{pname}")
+            raise InputError(sim.bowler.path, where,
                              f"must be > 0 to be matched (bounds are a factor {PASSIVE_FACTOR:g} "
                              f"either side), got {val}")
         params.append((Parameter(f"passive.{pname}", unit, val / PASSIVE_FACTOR,
                                  val * PASSIVE_FACTOR, "passive", (idx,),
-                                 source=f"8.2.4 (no bounds printed: the bowler's value /x "
-                                 f"{PASSIVE_FACTOR:g})"), "passive"))
+                                 source=f"8.2.4 (no bounds printed: the anchor {val:g} /x "
+                                 f"{PASSIVE_FACTOR:g}; {held})"), "passive"))
     rule = _release_rule(sim)
     half, unit = RELEASE_HALF_WIDTH[rule]
-    rv = float(base["release_par"][0])
+    rv = centre[f"release.{rule}"]
     params.append((Parameter(f"release.{rule}", unit, rv - half, rv + half, "release",
-                             source="8.2.2 (no window printed: the bowler's value +- "
-                             f"{half / DEG if unit == 'rad' else half:g} {'deg' if unit == 'rad' else unit})"),
-                   rule))
+                             source=f"8.2.2 (no window printed: the anchor {rv:g} +- "
+                             f"{half / DEG if unit == 'rad' else half:g} {'deg' if unit == 'rad' else unit}"
+                             f"; {held})"), rule))
 
     overrides = dict(overrides or {})
     names = [p.name for p, _ in params]
@@ -218,28 +313,6 @@ def bowler_outside(sim, table: ParameterTable) -> dict[str, float]:
     return {p.name: float(v) for p, v, (lo, hi) in zip(table, x, b) if not lo <= v <= hi}
 
 
-#: penalties added to 8.3.2 (fastbowl's, the thesis prints none): the thesis's FFC is the first
-#: frame with the ground reaction above 25 N (5.5.1) and its bowler lands mid-foot first (10.1.1).
-#: The initial-condition offsets (8.2.1) turn the foot about the toe; these rows keep the run's
-#: start a front foot contact: under 25 N at t = 0 and the heel not yet touching (with the
-#: built-in foot, under 25 N at t = 0 lands the MTP before the heel: docs/front-foot.md).
-FFC_FORCE_N = 25.0
-FOOT_PENALTIES = (
-    PenaltyRule("ffc_vertical_force_excess_N", "N", 0.0, 1.0, "5.5.1 (fastbowl)", False,
-                f"front vertical force at t = 0 above {FFC_FORCE_N:g} N (1 % per N)"),
-    PenaltyRule("ffc_heel_force_N", "N", 0.0, 1.0, "10.1.1 (fastbowl)", False,
-                "front heel already loaded at t = 0 (1 % per N)"),
-)
-
-
-def foot_quantities(result) -> dict[str, float]:
-    """The quantities of :data:`FOOT_PENALTIES` from a run's first output sample."""
-    f0 = float(np.asarray(result.grf["front_total"])[0, 1])
-    h0 = float(np.asarray(result.grf["front_heel"])[0, 1])
-    return {"ffc_vertical_force_excess_N": max(0.0, f0 - FFC_FORCE_N),
-            "ffc_heel_force_N": max(0.0, h0)}
-
-
 class MatchObjective:
     """``fun(x) -> (score %, components)`` for ``fastbowl.optimise.minimize``: one torque-driven
     run with the table's values, scored by eq 8.3 (+ 8.3.2 penalties) against ``against``.
@@ -253,18 +326,10 @@ class MatchObjective:
 
     def evaluate(self, x, observe: str = "summary"):
         """(result, score dict) of the run with values x."""
-        from fastbowl.scoring import apply_penalties, score
+        from fastbowl.scoring import score
 
         r = self.sim.run(**self.table.kwargs(x, self.sim), observe=observe)
-        s = score(r, self.against, "matching")
-        q = foot_quantities(r)
-        total, per = apply_penalties(q, FOOT_PENALTIES)
-        s["penalties"] = {**s["penalties"], **per}
-        s["penalty_quantities"] = {**s["penalty_quantities"], **q}
-        s["penalty_percent"] += total
-        s["score_percent"] += total
-        s["penalties_incurred"] = any(v != 0.0 for v in s["penalties"].values())
-        return r, s
+        return r, score(r, self.against, "matching")
 
     def __call__(self, x):
         try:

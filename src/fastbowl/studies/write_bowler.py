@@ -145,13 +145,16 @@ def apply_values(doc, table, x, base_sim, trial=None) -> dict:
     return touched
 
 
-def write_bowler(bowler, table, x, base_sim, out_path, how: str, trial=None) -> Path:
+def write_bowler(bowler, table, x, base_sim, out_path, how: str, trial=None,
+                 anchors: dict | None = None) -> Path:
     """Write the bowler with the values x of ``table`` to ``out_path``; ``how`` (e.g.
     "fastbowl determine, sa seed 1, 20000 evaluations, score 5.2 %") goes into each changed
     table's source. The written file is loaded and validated before it is moved into place."""
     src = bowler_file(bowler)
     doc = tomlkit.parse(src.read_text())
     touched = apply_values(doc, table, x, base_sim, trial)
+    if anchors is not None:
+        _write_anchors(doc, anchors, how)
     for path, keys in touched.items():
         t = _table(doc, path)
         if "source" in t:  # (inline tables of coefficients carry no source of their own)
@@ -170,3 +173,19 @@ def write_bowler(bowler, table, x, base_sim, out_path, how: str, trial=None) -> 
     os.replace(tmp, out_path)
     return out_path
 
+
+
+def _write_anchors(doc, anchors: dict, how: str) -> None:
+    """Set the file's ``[anchors] values`` (matching's bounds, docs/match.md); a table the file
+    already has keeps its source and reasoning."""
+    old = doc.get("anchors")
+    t = tomlkit.table()
+    t["source"] = (str(old["source"]) if old is not None and "source" in old else
+                   f"the bowler's values before its first match ({how.split(' (')[0]})")
+    if old is not None and "reasoning" in old:
+        t["reasoning"] = old["reasoning"]
+    vals = tomlkit.table()
+    for k in sorted(anchors):
+        vals[k] = float(anchors[k])
+    t["values"] = vals
+    doc["anchors"] = t
