@@ -36,20 +36,89 @@ def test_table_is_the_119_of_8_2(sim):
     assert len(t) == 119
     assert kinds == {"initial": 10, "activations": 91, "trunk_shift": 10, "passive": 7, "release": 1}
     b = t.bounds_dict()
-    assert b["initial.com_vx"] == [-0.1, 0.1]
-    assert b["initial.front_knee_angle"] == pytest.approx([-math.radians(1), math.radians(1)])
+    # the initial-condition boxes are centred on the anchors (Appendix 11), as offsets from the
+    # bowler's matched values
+    vx = sim.bowler["initial"]["com_velocity"][0]
+    assert b["initial.com_vx"] == pytest.approx([5.28 - 0.1 - vx, 5.28 + 0.1 - vx], abs=1e-12)
+    lo, hi = b["initial.front_knee_angle"]
+    assert hi - lo == pytest.approx(2 * math.radians(1))
     assert b["activations.front_knee_flexion.a0"] == [0.25, 0.5]
     assert b["activations.back_hip_flexion.a0"] == [0.0, 1.0]
     assert b["activations.bowling_shoulder_extension.a0"] == [0.0, 0.5]
     assert b["activations.bowling_shoulder_extension.ts1"] == [-0.035, 0.2]
     assert b["activations.front_hip_extension.ts2"] == [0.0, 0.25]
     assert b["activations.front_hip_extension.tr2"] == [0.07, 0.25]
-    assert b["trunk_shift.pelvis_orientation.vertical"] == pytest.approx([-math.radians(7.5), math.radians(7.5)])
-    assert b["trunk_shift.shoulder_orientation.vertical"] == pytest.approx([-math.radians(5), math.radians(5)])
-    assert b["trunk_shift.pelvis_length.vertical"] == [-0.02, 0.02]
+    for name, half in (("trunk_shift.pelvis_orientation.vertical", math.radians(7.5)),
+                       ("trunk_shift.shoulder_orientation.vertical", math.radians(5)),
+                       ("trunk_shift.pelvis_length.vertical", 0.02)):
+        assert b[name][1] - b[name][0] == pytest.approx(2 * half)
+    # the passive and release windows about the printed values / the first-guess angle
+    assert b["passive.bowling_elbow_k_es"] == pytest.approx([96.5, 386.0])
+    assert b["release.shoulder_angle"] == pytest.approx([math.radians(140), math.radians(160)])
     assert not any("hip_shoulder_length" in n for n in t.names)
     # the built-in bowler locks the MTP: its stiffness is named inert
     assert [t.parameters[i].name for i in inert_parameters(sim, t)] == ["passive.front_mtp_stiffness"]
+
+
+def _anchor_offsets(sim, t):
+    """Each anchored parameter's box as offsets from its anchor: (low - centre, high - centre)
+    and the centre in absolute terms (the anchor)."""
+    from fastbowl.studies.matching import ANCHORED, anchored_centres
+
+    names = [p.name for p in t if p.name.startswith(ANCHORED)]
+    c = anchored_centres(sim, names)
+    return {p.name: (p.low - c[p.name], p.high - c[p.name]) for p in t if p.name in c}, c
+
+
+def test_bounds_anchored_not_drifting(sim, tmp_path):
+    """A matched bowler keeps its anchors: the box of its re-match is the box of its first match
+    (issue 23: relative bounds drifted on each re-match). Without [anchors] the bowler's own
+    values anchor the box and the first match writes them."""
+    import tomlkit
+
+    from fastbowl.errors import InputError
+    from fastbowl.studies.write_bowler import bowler_file, write_bowler
+    from fastbowl.studies.matching import anchors_after
+
+    t = matching_table(sim)
+    box, c = _anchor_offsets(sim, t)
+    # the built-in bowler's anchors are the printed values
+    assert c["passive.bowling_elbow_k_es"] == 193.0 and c["release.shoulder_angle"] == pytest.approx(math.radians(150))
+    b = t.bounds
+    x = t.base_values(sim)
+    x = x + 0.7 * (b[:, 1] - x)   # a "match" that moves every value toward its upper bound
+    out = write_bowler("felton2014", t, x, sim, tmp_path / "m1.toml", "test",
+                       anchors=anchors_after(sim, t, x))
+    sim1 = Simulator(str(out), "torque")
+    t1 = matching_table(sim1)
+    box1, c1 = _anchor_offsets(sim1, t1)
+    for name, (lo, hi) in box.items():
+        assert box1[name] == pytest.approx((lo, hi), abs=1e-12), name
+    for i, p in enumerate(t):
+        if p.argument in ("initial", "trunk_shift"):   # offsets: the same box, seen from x
+            assert t1.bounds[i] == pytest.approx(b[i] - x[i], abs=1e-9), p.name
+        else:
+            assert t1.bounds[i] == pytest.approx(b[i], abs=1e-9), p.name
+
+    # no [anchors]: the box is centred on the bowler's own values, the match writes them
+    doc = tomlkit.parse(bowler_file("felton2014").read_text())
+    del doc["anchors"]
+    bare = tmp_path / "bare.toml"
+    bare.write_text(tomlkit.dumps(doc))
+    sim2 = Simulator(str(bare), "torque")
+    t2 = matching_table(sim2)
+    assert t2.bounds_dict()["initial.com_vx"] == pytest.approx([-0.1, 0.1])
+    a2 = anchors_after(sim2, t2, t2.base_values(sim2))
+    assert a2["initial.com_vx"] == sim2.bowler["initial"]["com_velocity"][0]
+    assert a2["passive.bowling_elbow_k_es"] == sim2.bowler["torque"]["passive"]["bowling_elbow_k_es"]
+
+    # a misspelt anchor is an input error naming the file and key
+    doc = tomlkit.parse(bowler_file("felton2014").read_text())
+    doc["anchors"]["values"]["passive.bowling_elbow_kes"] = 1.0
+    bad = tmp_path / "bad.toml"
+    bad.write_text(tomlkit.dumps(doc))
+    with pytest.raises(InputError, match="anchors.values.passive.bowling_elbow_kes"):
+        matching_table(Simulator(str(bad), "torque"))
 
 
 def test_objective_scores_targets_only(sim):
