@@ -13,7 +13,9 @@ each COM at the right place along the segment. Special cases, as in the model:
   joint centre (as a fraction of the rigid segment's length; the trunk's as a fraction of its
   ``length``, the hip→shoulder distance).
 
-The ball is not part of the bowler's COM.
+The ball is: the model's whole-body COM (what ``fastbowl simulate`` reports and S2 scores)
+counts every body of the model, the ball included, held or in flight; with a ``ball`` point
+and the bowler's ``[ball] mass`` the ball is added at its marker.
 """
 
 from __future__ import annotations
@@ -76,8 +78,11 @@ def segment_coms(p: dict[str, np.ndarray], bowler: dict) -> dict[str, tuple[floa
 
 
 def whole_body_com(p: dict[str, np.ndarray], bowler: dict) -> tuple[np.ndarray, float]:
-    """(COM position (n, 2) m, total mass kg) of the bowler (rigid + wobbling, no ball)."""
+    """(COM position (n, 2) m, total mass kg) of the bowler (rigid + wobbling + the ball, when
+    ``p`` has a ``ball`` point and the bowler a ``[ball]`` mass)."""
     parts = segment_coms(p, bowler)
+    if "ball" in p and "mass" in bowler.get("ball", {}):
+        parts["ball"] = (float(bowler["ball"]["mass"]), p["ball"])
     m = sum(v[0] for v in parts.values())
     com = sum(v[0] * v[1] for v in parts.values()) / m
     return com, m

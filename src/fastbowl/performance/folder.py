@@ -17,7 +17,7 @@ from fastbowl import __version__
 from fastbowl.io import atomic_output_dir, write_csv, write_json, write_sto
 from fastbowl.performance.angles import Q_NAMES
 from fastbowl.performance.labelmap import POINTS
-from fastbowl.performance.pipeline import PREIMPACT_MAX_RMS_M, SERIES
+from fastbowl.performance.pipeline import SERIES
 
 FORMAT_VERSION = 1
 
@@ -33,12 +33,12 @@ def summary(r: dict, bowler_name: str) -> dict:
     imp, imp_raw = r["impulse"], r["impulse_raw"]
     change = 100.0 * (imp - imp_raw) / np.where(np.abs(imp_raw) > 0, np.abs(imp_raw), 1.0)
     frame = r["frame"]
-    seg = slice(r["j_ffc"], int(round(t_br * r["trial"].analog_rate)) + 1)
-    peak = r["force_filtered"][seg]
-    in_flight = r["pre_rms"] is not None and r["pre_rms"] < PREIMPACT_MAX_RMS_M
-    v_init = r["v_com_pre"] if in_flight else r["v_com_ffc"]
+    in_flight = r["in_flight"]
+    v_init = r["v_com_ffc"]
     v_from = ("ballistic fit of the frames before contact (the bowler was in flight)" if in_flight
               else "derivative of the COM spline at contact")
+    floor = r["noise_floor"]
+    rel = r["release"]
     return {
         "format": "fastbowl-performance", "format_version": FORMAT_VERSION,
         "fastbowl_version": __version__,
@@ -54,6 +54,12 @@ def summary(r: dict, bowler_name: str) -> dict:
             "ffc_file_time_s": t_ffc + off / fp, "ffc_frame": r["i_ffc"] + off,
             "ffc_analog_sample": r["j_ffc"] + off * r["trial"].samples_per_frame,
             "release_time_s": t_br - t_ffc, "release_frame": r["k_br"] + off,
+            "release_detected_time_s": r["k_br"] / fp - t_ffc,
+            "release_from": "the ball's free-flight path fitted back to where it leaves the in-hand "
+                            "path (between frames), from the 2 cm rule's frame (5.5.1)",
+            "ffc_threshold_N": floor.threshold,
+            "force_noise_floor": {"baseline_N": floor.baseline, "sd_N": floor.sd,
+                                  "samples": floor.samples},
             "release_window_start_time_s": r["k_win"] / fp - t_ffc,
             "release_window_start_frame": r["k_win"] + off,
             "analysed_frames": [off, off + r["trial"].n_frames],
@@ -64,15 +70,20 @@ def summary(r: dict, bowler_name: str) -> dict:
         "release_time_s": t_br - t_ffc,
         "ball_release_velocity_mps": v_ball, "ball_release_speed_mps": float(np.hypot(*v_ball)),
         "ball_release_fit_rms_m": r["ball_rms"],
+        "ball_release_fit_frames": [rel["fit_first_frame"] + off, rel["fit_first_frame"] + off + rel["frames"]],
         "mass_kg": r["mass"],
         "com_velocity_ffc_mps": r["v_com_ffc"], "com_velocity_release_mps": r["v_com_br"],
+        "com_velocity_from": (f"the whole body's COM, ball included (the model's): at FFC {v_from}; "
+                              "at release the FFC value plus the net impulse FFC -> release over "
+                              "the mass"),
         "com_velocity_ffc_preimpact_mps": r["v_com_pre"],
+        "com_velocity_markers_mps": {"ffc": r["v_com_ffc_spline"], "release": r["v_com_br_spline"]},
         "com_preimpact_fit": {"frames": r["n_pre"], "rms_m": r["pre_rms"],
-                              "in_flight": bool(r["pre_rms"] is not None and r["pre_rms"] < PREIMPACT_MAX_RMS_M)},
+                              "in_flight": bool(in_flight)},
         "impulse_Ns": imp, "net_impulse_Ns": r["net_impulse"],
-        "impulse_from_com_velocity_Ns": r["mass"] * (r["v_com_br"] - r["v_com_ffc"]),
+        "impulse_from_com_velocity_Ns": r["mass"] * (r["v_com_br_spline"] - r["v_com_ffc_spline"]),
         "impulse_unfiltered_Ns": imp_raw, "impulse_filter_change_percent": change,
-        "peak_grf_N": [float(peak[:, 0].max(initial=0.0)), float(peak[:, 1].max(initial=0.0))],
+        "peak_grf_N": r["peak"],
         "force_filter": {
             "type": "Butterworth low-pass, 4th order forwards + backwards (8th order, zero lag)",
             "horizontal": {"cutoff_hz": co["horizontal"].cutoff_hz,

@@ -130,3 +130,64 @@ def first_above(vertical: np.ndarray, threshold: float = CONTACT_THRESHOLD_N) ->
     """Index of the first sample whose value exceeds ``threshold`` (N), or None."""
     idx = np.flatnonzero(np.asarray(vertical) > threshold)
     return int(idx[0]) if idx.size else None
+
+
+#: a plate is certainly loaded above this vertical force (N): the noise floor is measured on the
+#: samples before the first one above it, less :data:`NOISE_GUARD_S`
+LOADED_N = 200.0
+NOISE_GUARD_S = 0.01
+#: the contact threshold is the thesis's 25 N or this many noise SDs above the baseline, whichever
+#: is larger: with Gaussian noise one pre-contact sample in 3.5 million crosses 5 SD
+NOISE_FLOOR_SD = 5.0
+
+
+@dataclass
+class NoiseFloor:
+    """The vertical force before contact: ``baseline`` (median, N), ``sd`` (1.4826 x the median
+    absolute deviation, N), the ``samples`` it was measured on, and the contact ``threshold``
+    above the baseline: max(25 N, 5 SD) (N)."""
+
+    baseline: float
+    sd: float
+    samples: int
+
+    @property
+    def threshold(self) -> float:
+        return max(CONTACT_THRESHOLD_N, NOISE_FLOOR_SD * self.sd)
+
+
+def noise_floor(vertical: np.ndarray, rate: float) -> NoiseFloor:
+    """The noise floor of a plate's vertical force (N) before the front foot loads it: the
+    samples up to :data:`NOISE_GUARD_S` before the first above :data:`LOADED_N` (all samples
+    when it never is). Median and MAD, so a few spikes do not move it."""
+    v = np.asarray(vertical, dtype=float)
+    j = first_above(v, LOADED_N)
+    end = v.size if j is None else max(0, j - int(round(NOISE_GUARD_S * rate)))
+    quiet = v[:end]
+    if quiet.size < 5:
+        return NoiseFloor(0.0, 0.0, int(quiet.size))
+    med = float(np.median(quiet))
+    return NoiseFloor(med, float(1.4826 * np.median(np.abs(quiet - med))), int(quiet.size))
+
+
+def contact_onset(vertical: np.ndarray, floor: NoiseFloor) -> int | None:
+    """Front foot contact (5.5.1): the first sample above the baseline + 25 N, found robustly to
+    noise: the first sample above baseline + ``floor.threshold``, then back along the samples
+    while they stay above baseline + 25 N (the thesis's threshold where the noise allows it).
+    None if the force never crosses."""
+    v = np.asarray(vertical, dtype=float) - floor.baseline
+    j = first_above(v, floor.threshold)
+    if j is None:
+        return None
+    while j > 0 and v[j - 1] > CONTACT_THRESHOLD_N:
+        j -= 1
+    return j
+
+
+def signed_extreme(x: np.ndarray) -> float:
+    """The value of largest magnitude, with its sign (0 for no samples): a peak force as
+    ``fastbowl simulate`` reports ``peak_grf_N`` (the braking peak of the horizontal force is
+    negative)."""
+    x = np.asarray(x, dtype=float)
+    hi, lo = float(x.max(initial=0.0)), float(x.min(initial=0.0))
+    return hi if abs(hi) >= abs(lo) else lo

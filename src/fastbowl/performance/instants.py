@@ -46,3 +46,68 @@ def release_velocity(t: np.ndarray, ball: np.ndarray, g: float = -9.81) -> tuple
     cy, ry, *_ = np.linalg.lstsq(a, ball[:, 1] - 0.5 * g * tt ** 2, rcond=None)
     res = np.concatenate([ball[:, 0] - a @ cx, ball[:, 1] - 0.5 * g * tt ** 2 - a @ cy])
     return np.array([cx[1], cy[1]]), float(np.sqrt(np.mean(res ** 2)))
+
+
+#: marker frames before the detected release searched for the instant the ball left the hand
+RELEASE_SEARCH_FRAMES = 4
+
+
+def _ballistic_fit(t, ball, t0, g):
+    """x = x0 + vx tau, y = y0 + vy tau + g tau^2 / 2 (tau = t - t0): ((x0, y0), (vx, vy), rms)."""
+    tau = t - t0
+    a = np.column_stack([np.ones_like(tau), tau])
+    cx, *_ = np.linalg.lstsq(a, ball[:, 0], rcond=None)
+    cy, *_ = np.linalg.lstsq(a, ball[:, 1] - 0.5 * g * tau ** 2, rcond=None)
+    res = np.concatenate([ball[:, 0] - a @ cx, ball[:, 1] - 0.5 * g * tau ** 2 - a @ cy])
+    return np.array([cx[0], cy[0]]), np.array([cx[1], cy[1]]), float(np.sqrt(np.mean(res ** 2)))
+
+
+def release_instant(t: np.ndarray, ball: np.ndarray, k_br: int, g: float = -9.81,
+                    fit_frames: int = RELEASE_FIT_FRAMES, search_frames: int = RELEASE_SEARCH_FRAMES,
+                    step: float = 2e-5) -> dict:
+    """The instant the ball left the hand, between marker frames, and its velocity then.
+
+    The 2 cm rule (:func:`ball_release_frame`, 5.5.1) finds a frame ``k_br`` at which the ball
+    has certainly left the hand; it is late by the time the ball takes to move 2 cm from the
+    hand (two frames at 300 Hz on the built-in bowler). After release the ball flies under
+    gravity alone (5.6.6); before it, it moves with the hand, which accelerates it along a
+    curve. Its velocity is continuous at release, so the in-hand path leaves the free-flight
+    path tangentially: the ball's deviation from the free-flight fit is A (t_r - t)^2 / 2 before
+    the release t_r and 0 after. ``t_r`` is the least-squares fit of that model (A free, t_r on
+    a ``step`` grid) to the ``search_frames`` frames before ``k_br`` and the fit frames, with the
+    free-flight fit redone on the frames after ``t_r`` (twice).
+
+    Returns {"time": t_r (s, the file's time base), "velocity": (2,) m/s at t_r, "fit_rms_m",
+    "fit_first_frame", "frames": frames fitted}.
+    """
+    k_fit = k_br
+    lo = max(0, k_br - search_frames)
+    t_r = float(t[k_br])
+    for _ in range(2):
+        sl = slice(k_fit, min(t.size, k_fit + fit_frames))
+        p0, v0, _ = _ballistic_fit(t[sl], ball[sl], t[k_fit], g)
+        idx = np.arange(lo, sl.stop)
+        tau = t[idx] - t[k_fit]
+        free = np.column_stack([p0[0] + v0[0] * tau, p0[1] + v0[1] * tau + 0.5 * g * tau ** 2])
+        e = ball[idx] - free
+        grid = np.arange(t[lo], t[k_br] + 0.5 * step, step)
+        best, t_best = np.inf, float(t[k_br])
+        for tr in grid:
+            h = np.where(t[idx] < tr, 0.5 * (tr - t[idx]) ** 2, 0.0)
+            hh = float(h @ h)
+            if hh == 0.0:
+                ss = float(np.sum(e * e))
+            else:
+                amp = (h @ e) / hh
+                ss = float(np.sum((e - np.outer(h, amp)) ** 2))
+            if ss < best:
+                best, t_best = ss, float(tr)
+        t_r = t_best
+        k_new = int(np.searchsorted(t, t_r, side="right"))
+        if k_new == k_fit:
+            break
+        k_fit = min(k_new, k_br)
+    sl = slice(k_fit, min(t.size, k_fit + fit_frames))
+    p0, v0, rms = _ballistic_fit(t[sl], ball[sl], t_r, g)
+    return {"time": t_r, "velocity": v0, "fit_rms_m": rms, "fit_first_frame": int(k_fit),
+            "frames": int(sl.stop - sl.start)}

@@ -19,8 +19,9 @@ from fastbowl.performance.axes import fill_gaps, model_frame, parse_axis, to_mod
 from fastbowl.performance.c3d_read import C3DTrial, read_c3d
 from fastbowl.performance.com import whole_body_com
 from fastbowl.performance.filters import butter_zero_lag, welch_cutoff
-from fastbowl.performance.forceplates import CONTACT_THRESHOLD_N, first_above, plate_forces
-from fastbowl.performance.instants import RELEASE_FIT_FRAMES, ball_release_frame, release_velocity
+from fastbowl.performance.forceplates import (CONTACT_THRESHOLD_N, contact_onset, first_above,
+                                              noise_floor, plate_forces, signed_extreme)
+from fastbowl.performance.instants import RELEASE_FIT_FRAMES, ball_release_frame, release_instant
 from fastbowl.performance.labelmap import POINTS, load_map, resolve_points, sides
 from fastbowl.performance.splines import smooth
 
@@ -51,11 +52,12 @@ def _choose_plate(trial: C3DTrial, plates, plate: int | None):
         if not 1 <= plate <= len(plates):
             raise InputError(src, "--plate", f"plate {plate} does not exist (file has {len(plates)})")
         return plates[plate - 1]
-    loaded = [p for p in plates if first_above(p.vertical) is not None]
+    rate = trial.analog_rate
+    loaded = [p for p in plates if contact_onset(p.vertical, noise_floor(p.vertical, rate)) is not None]
     if not loaded:
         peaks = ", ".join(f"plate {p.index + 1}: {p.vertical.max():.1f} N" for p in plates)
         raise InputError(src, "FORCE_PLATFORM", f"no force plate's vertical force ever exceeds "
-                         f"{CONTACT_THRESHOLD_N:.0f} N ({peaks}): no front foot contact")
+                         f"its noise floor + {CONTACT_THRESHOLD_N:.0f} N ({peaks}): no front foot contact")
     if len(loaded) > 1:
         raise InputError(src, "FORCE_PLATFORM", f"plates {[p.index + 1 for p in loaded]} are all "
                          "loaded; say which one the front foot struck with --plate N")
@@ -99,11 +101,12 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
 
     # --- force plate and front foot contact ---
     plate = _choose_plate(trial, plate_forces(trial, opts.force_sign), opts.plate)
-    j_ffc = first_above(plate.vertical)
+    floor = noise_floor(plate.vertical, fa)
+    j_ffc = contact_onset(plate.vertical, floor)
     if j_ffc is None:
         raise InputError(src, f"force plate {plate.index + 1}",
-                         f"vertical force never exceeds {CONTACT_THRESHOLD_N:.0f} N (peak "
-                         f"{plate.vertical.max():.1f} N): no front foot contact")
+                         f"vertical force never exceeds its noise floor ({floor.baseline:.1f} N) + "
+                         f"{floor.threshold:.0f} N (peak {plate.vertical.max():.1f} N): no front foot contact")
     if j_ffc == 0:
         raise InputError(src, f"force plate {plate.index + 1}", "vertical force is already above "
                          f"{CONTACT_THRESHOLD_N:.0f} N at the first sample: the recording starts after contact")
@@ -136,10 +139,10 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
     if k_br + RELEASE_FIT_FRAMES > n:
         raise InputError(src, "ball marker", f"ball release at frame {k_br} leaves fewer than "
                          f"{RELEASE_FIT_FRAMES} frames to fit the release velocity (file has {n})")
-    t_br = k_br / fp
     g = float(bowler.get("gravity", {}).get("g", -9.81))
-    sl = slice(k_br, k_br + RELEASE_FIT_FRAMES)
-    v_ball, ball_rms = release_velocity(t[sl], p2["ball"][sl], g)
+    rel = release_instant(t, p2["ball"], k_br, g)
+    t_br = rel["time"]
+    v_ball, ball_rms = rel["velocity"], rel["fit_rms_m"]
 
     # --- angles and their splines ---
     th = ang.segment_angles(p2)
@@ -148,8 +151,9 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
 
     # --- forces ---
     jw0 = max(0, j_ffc - int(0.05 * fa))
-    after = np.flatnonzero(plate.vertical[j_ffc:] < CONTACT_THRESHOLD_N)
-    j_off = j_ffc + int(after[0]) if after.size else None
+    j_hit = first_above(plate.vertical - floor.baseline, floor.threshold)
+    after = np.flatnonzero(plate.vertical[j_hit:] - floor.baseline < floor.threshold)
+    j_off = j_hit + int(after[0]) if after.size else None
     jw1 = min(force.shape[0], (j_off if j_off is not None else force.shape[0]) + int(0.05 * fa))
     cut = {}
     filt = np.empty_like(force[:, :2])
@@ -160,16 +164,22 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
     ta = np.arange(force.shape[0]) / fa
     j_br = int(round(t_br * fa))
     seg = slice(j_ffc, j_br + 1)
-    imp = np.trapezoid(filt[seg], ta[seg], axis=0)
-    imp_raw = np.trapezoid(force[seg, :2], ta[seg], axis=0)
+    imp = integrate(ta, filt, t_ffc, t_br)
+    imp_raw = integrate(ta, force[:, :2], t_ffc, t_br)
+    peak = [signed_extreme(filt[seg, 0]), signed_extreme(filt[seg, 1])]
 
-    # --- centre of mass ---
+    # --- centre of mass (the model's: every body, the ball included) ---
     com, mass = whole_body_com(p2, bowler)
     com_spl = [smooth(t, com[:, c], impact_index=i_ffc, pseudo=opts.pseudo) for c in (0, 1)]
-    v_com_ffc = np.array([s(t_ffc, 1) for s in com_spl])
-    v_com_br = np.array([s(t_br, 1) for s in com_spl])
+    v_com_ffc_spline = np.array([s(t_ffc, 1) for s in com_spl])
+    v_com_br_spline = np.array([s(t_br, 1) for s in com_spl])
     net = imp + np.array([0.0, mass * g * (t_br - t_ffc)])
     v_pre, pre_rms, n_pre = _preimpact_velocity(t, com, i_ffc, t_ffc, g)
+    in_flight = pre_rms is not None and pre_rms < PREIMPACT_MAX_RMS_M
+    v_com_ffc = v_pre if in_flight else v_com_ffc_spline
+    # at release by the impulse-momentum theorem: the plate sees every force on the bowler but
+    # gravity (the back foot is off the ground, 7.2.2.5), the wobbling masses' motion included
+    v_com_br = v_com_ffc + net / mass
 
     # --- initial conditions at FFC (Autolev q-values, bowler-file [initial]) ---
     a_ffc = {k: float(splines[k](t_ffc)) for k in SERIES}
@@ -185,6 +195,8 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
         "force": force, "force_filtered": filt, "cutoffs": cut, "impulse": imp, "impulse_raw": imp_raw,
         "net_impulse": net, "mass": mass, "g": g, "com": com, "com_splines": com_spl,
         "v_com_ffc": v_com_ffc, "v_com_br": v_com_br, "v_com_pre": v_pre, "pre_rms": pre_rms,
+        "v_com_ffc_spline": v_com_ffc_spline, "v_com_br_spline": v_com_br_spline,
+        "in_flight": in_flight, "peak": peak, "noise_floor": floor, "release": rel,
         "n_pre": n_pre, "v_ball": v_ball, "ball_rms": ball_rms,
         "ffc_angles": a_ffc, "ffc_velocities": w_ffc, "q_ffc": q, "qd_ffc": qd, "toe_ffc": toe,
         "direction_given": direction is not None, "up_given": opts.up is not None,
@@ -194,6 +206,16 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
 
 PREIMPACT_FRAMES = 10
 PREIMPACT_MAX_RMS_M = 0.002
+
+
+def integrate(t: np.ndarray, f: np.ndarray, t0: float, t1: float) -> np.ndarray:
+    """The integral of the samples f (n, k) at times t (n,) from t0 to t1 (trapezoidal, with the
+    end values interpolated linearly: the instants fall between samples)."""
+    inside = (t > t0) & (t < t1)
+    tt = np.concatenate([[t0], t[inside], [t1]])
+    ff = np.vstack([[np.interp(t0, t, f[:, c]) for c in range(f.shape[1])], f[inside],
+                    [np.interp(t1, t, f[:, c]) for c in range(f.shape[1])]])
+    return np.trapezoid(ff, tt, axis=0)
 
 
 def _preimpact_velocity(t, com, i_ffc, t_ffc, g):
