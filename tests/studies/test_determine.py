@@ -194,25 +194,6 @@ def test_empty_natural_length_window(folders, tmp_path, capsys):
     _fails(folders, tmp_path, capsys, [folders[0], flat], ["markers.csv", "front_toe_y", "empty"])
 
 
-def test_segments_com_velocity_at_contact_is_the_models(folders):
-    """At FFC the wobbling masses sit at rest on their segments, so the COM of the segments
-    (as fastbowl process measures a recording's) moves with the model's own COM: physical check
-    of the S2 definition (docs/determine.md); at release they differ (the masses have moved).
-    Tolerance 0.05 m/s: the masses start to move at impact, within the first 1 ms output step
-    that the difference at t = 0 spans (measured 0.03 m/s vertically)."""
-    import numpy as np
-
-    from fastbowl.simulate.simulator import Simulator
-    from fastbowl.studies.determination import segments_com_velocity
-
-    sim = Simulator("felton2014", "angle", performance=str(folders[0]), after_release_s=0.005)
-    res = sim.run(observe="full")
-    v0 = segments_com_velocity(res, sim.bowler.data, at=0.0)
-    assert np.allclose(v0, res.summary["com_velocity_ffc_mps"], atol=0.05), v0
-    v_rel = segments_com_velocity(res, sim.bowler.data)
-    assert np.hypot(*(v_rel - np.asarray(res.summary["com_velocity_release_mps"]))) > 0.1
-
-
 def test_parameter_table_of_section_7_2(folders):
     """22 common + 4 per trial; the printed bounds; thigh and shank shared by both legs; the
     recording-based windows computed by hand from markers.csv / angles.csv."""

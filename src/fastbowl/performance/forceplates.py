@@ -184,6 +184,17 @@ def contact_onset(vertical: np.ndarray, floor: NoiseFloor) -> int | None:
     return j
 
 
+def crossing_time(vertical: np.ndarray, j: int, level: float, rate: float) -> float:
+    """The instant (s, sample 0 = 0) the force crossed ``level`` (N) between samples j - 1 and j,
+    linearly interpolated (j itself when j = 0 or the samples do not bracket it)."""
+    if j <= 0:
+        return 0.0
+    a, b = float(vertical[j - 1]), float(vertical[j])
+    if not a <= level < b:
+        return j / rate
+    return (j - 1 + (level - a) / (b - a)) / rate
+
+
 def signed_extreme(x: np.ndarray) -> float:
     """The value of largest magnitude, with its sign (0 for no samples): a peak force as
     ``fastbowl simulate`` reports ``peak_grf_N`` (the braking peak of the horizontal force is

@@ -19,7 +19,7 @@ from fastbowl.performance.axes import fill_gaps, model_frame, parse_axis, to_mod
 from fastbowl.performance.c3d_read import C3DTrial, read_c3d
 from fastbowl.performance.com import whole_body_com
 from fastbowl.performance.filters import butter_zero_lag, welch_cutoff
-from fastbowl.performance.forceplates import (CONTACT_THRESHOLD_N, contact_onset, first_above,
+from fastbowl.performance.forceplates import (CONTACT_THRESHOLD_N, contact_onset, crossing_time, first_above,
                                               noise_floor, plate_forces, signed_extreme)
 from fastbowl.performance.instants import RELEASE_FIT_FRAMES, ball_release_frame, release_instant
 from fastbowl.performance.labelmap import POINTS, load_map, resolve_points, sides
@@ -110,7 +110,8 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
     if j_ffc == 0:
         raise InputError(src, f"force plate {plate.index + 1}", "vertical force is already above "
                          f"{CONTACT_THRESHOLD_N:.0f} N at the first sample: the recording starts after contact")
-    t_ffc = j_ffc / fa
+    # the instant the force crossed baseline + 25 N, between the two samples around it
+    t_ffc = crossing_time(plate.vertical - floor.baseline, j_ffc, CONTACT_THRESHOLD_N, fa)
     i_ffc = j_ffc // spf
 
     # --- joint centres, gaps ---
@@ -143,6 +144,9 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
     rel = release_instant(t, p2["ball"], k_br, g)
     t_br = rel["time"]
     v_ball, ball_rms = rel["velocity"], rel["fit_rms_m"]
+    # the release window (7.2.2.2) starts at a frame with the ball still held: at least one
+    # frame before the frame at or before the release instant
+    k_win = max(0, min(k_win, int(np.floor(t_br * fp + 1e-9)) - 1))
 
     # --- angles and their splines ---
     th = ang.segment_angles(p2)

@@ -27,7 +27,8 @@ Parameters (SI units; ``trial=i`` = the i-th trial's own):
   (+-1 rad/s) as offsets from the recorded initial conditions (7.2.1.1), and the release
   shoulder angle (AHSE) inside the trial's release window (7.2.2.2): the recorded
   bowling-shoulder angle (``angles.csv``) from ``instants.release_window_start_time_s`` to
-  ``instants.release_time_s``.
+  ``instants.release_detected_time_s`` (the 2 cm rule's frame), starting at the angle at
+  ``instants.release_time_s`` (the release between frames).
 """
 
 from __future__ import annotations
@@ -40,9 +41,7 @@ import numpy as np
 from fastbowl.errors import InputError
 from fastbowl.model import layout as L
 from fastbowl.performance.folder import read_folder
-from fastbowl.performance.com import whole_body_com
-from fastbowl.scoring import (determination_score, determination_table, read_recording, s2_com,
-                              score, trials_score)
+from fastbowl.scoring import determination_table, read_recording, score, trials_score
 from fastbowl.simulate.simulator import CONTACT_COLUMNS, IC_NAMES
 from fastbowl.studies.parameters import Parameter, ParameterTable
 
@@ -61,14 +60,6 @@ FRONT_POINTS = ("toe", "mtp", "heel")
 #: (proximal and distal spring of the element; thigh and shank: both legs, 7.2.2.6)
 WOBBLING_GROUPS = {g: tuple(r for r, (_, _, seg) in enumerate(L.SPRINGS) if seg.split("_")[-1] == g)
                    for g in ("trunk", "thigh", "shank")}
-#: how the simulated COM velocity of S2 is taken: "segments" (default) as ``fastbowl process``
-#: takes the recording's, from the rigid segments' COMs with the wobbling masses at their rest
-#: positions (5.6.5; the recording cannot see the wobbling masses move), or "model" (the
-#: model's own COM, wobbling displacements included: fastbowl.scoring's S2)
-COM_DEFINITIONS = ("segments", "model")
-#: the simulation runs on this long after release, so the segments' COM velocity at release is a
-#: central difference of the output samples
-AFTER_RELEASE_S = 0.005
 #: a report's components per trial (Table 7.2 layout)
 COMPONENT_KEYS = ("S1_force_percent", "S2_com_percent", "S3_trunk_deg", "S4_ball_percent")
 
@@ -107,16 +98,22 @@ class Trial:
                 raise InputError(src, f"instants.{key}", f"missing or not a number: {v!r}")
             times[key] = float(v)
         self.window_start, self.release_time = times["release_window_start_time_s"], times["release_time_s"]
-        if not self.window_start < self.release_time:
+        end = inst.get("release_detected_time_s", self.release_time)
+        end = float(end) if isinstance(end, (int, float)) and not isinstance(end, bool) else self.release_time
+        # the window ends where the 2 cm rule saw the ball gone (5.5.1); the release instant
+        # fastbowl process estimates between frames lies inside it and starts the search
+        self.window_end = max(end, self.release_time)
+        if not self.window_start < self.window_end:
             raise InputError(src, "instants.release_window_start_time_s",
-                             f"the release window {self.window_start:.4f} -> {self.release_time:.4f} s is empty")
+                             f"the release window {self.window_start:.4f} -> {self.window_end:.4f} s is empty")
         ang = d["angles"]
         if "bowling_shoulder" not in ang:
             raise InputError(str(p / "angles.csv"), "bowling_shoulder", "missing column")
         t = np.asarray(ang["time"], float)
         bs = np.asarray(ang["bowling_shoulder"], float)
         self.release_window = (float(np.interp(self.window_start, t, bs)),
-                               float(np.interp(self.release_time, t, bs)))
+                               float(np.interp(self.window_end, t, bs)))
+        self.release_angle = float(np.interp(self.release_time, t, bs))
         self.markers = d["markers"]
         self._marker_src = str(p / "markers.csv")
 
@@ -223,7 +220,9 @@ def trial_parameters(trial: Trial, i: int, number: int | None = None) -> list[Pa
         Parameter(f"trial{n}_trunk_angular_velocity_offset", "rad/s", -w, w, "initial",
                   (IC_NAMES.index("trunk_angular_velocity"),), trial=i, source="7.2.1.1"),
         Parameter(f"trial{n}_release_shoulder_angle", "rad", lo, hi, "release", trial=i,
-                  start=0.5 * (lo + hi), source="7.2.2.2 (recorded bowling-shoulder angle over the release window)"),
+                  start=min(max(trial.release_angle, lo), hi),
+                  source="7.2.2.2 (recorded bowling-shoulder angle over the release window; "
+                  "start: at the recorded release)"),
     ]
 
 
@@ -247,46 +246,18 @@ def _load(bowler):
     return b
 
 
-def _check_com(com: str) -> str:
-    if com not in COM_DEFINITIONS:
-        raise InputError(None, "com", f"unknown COM definition {com!r} ({' or '.join(COM_DEFINITIONS)})")
-    return com
-
-
-def _simulator(bowler, folder, com, options):
+def _simulator(bowler, folder, options):
     from fastbowl.simulate.simulator import Simulator
 
-    opts = dict(options or {})
-    if com == "segments":
-        opts.setdefault("after_release_s", AFTER_RELEASE_S)
-    return Simulator(bowler, "angle", performance=folder, **opts)
+    return Simulator(bowler, "angle", performance=folder, **dict(options or {}))
 
 
-def segments_com_velocity(result, bowler_data, at: float | None = None) -> np.ndarray:
-    """The COM velocity (m/s) at time ``at`` (default the release) as ``fastbowl process``
-    measures a recording's: the whole-body COM of the simulated joint centres with the wobbling
-    masses at their rest positions (fastbowl.performance.com), differentiated on the output
-    samples (central differences, second order at the ends) and interpolated linearly."""
-    com, _ = whole_body_com(result.points, bowler_data)
-    t = np.asarray(result.time, float)
-    v = np.gradient(com, t, axis=0, edge_order=2)
-    t_at = float(result.release_time if at is None else at)
-    return np.array([np.interp(t_at, t, v[:, c]) for c in (0, 1)])
-
-
-def _run_and_score(sim, kw, recording, com, penalty_table, observe):
-    """(score dict, result): fastbowl.scoring.score of one run, with S2 (and the combination)
-    from the segments' COM velocity when ``com == "segments"`` and the run released."""
-    res = sim.run(**kw, observe="full" if com == "segments" else observe)
-    s = score(res, recording, "determination", penalty_table=penalty_table)
-    if com == "segments" and res.release_time is not None:
-        v = segments_com_velocity(res, sim.bowler.data)
-        s["S2_model_com_percent"] = s["S2_com_percent"]
-        s["S2_com_percent"] = s2_com(v, recording.com_velocity_release)
-        s["com_velocity_release_segments_mps"] = v.tolist()
-        s["fit_percent"] = determination_score(*(s[k] for k in COMPONENT_KEYS))
-        s["score_percent"] = s["fit_percent"] + s["penalty_percent"]
-    return s, res
+def _run_and_score(sim, kw, recording, penalty_table, observe):
+    """(score dict, result): fastbowl.scoring.score of one run. S2 compares the model's own COM
+    velocity (every body, the wobbling masses' motion and the ball included) with the
+    recording's, which ``fastbowl process`` measures as the same quantity (docs/performance.md)."""
+    res = sim.run(**kw, observe=observe)
+    return score(res, recording, "determination", penalty_table=penalty_table), res
 
 
 def _report(s: dict, trial: int, folder: str) -> dict:
@@ -294,8 +265,7 @@ def _report(s: dict, trial: int, folder: str) -> dict:
             "score_percent": s["score_percent"], "fit_percent": s["fit_percent"],
             "penalties": {k: v for k, v in s["penalties"].items() if v != 0.0},
             "penalties_incurred": s["penalties_incurred"], "released": s["released"],
-            "release_time_s": s["release_time_s"],
-            **({"S2_model_com_percent": s["S2_model_com_percent"]} if "S2_model_com_percent" in s else {})}
+            "release_time_s": s["release_time_s"]}
 
 
 class Determination:
@@ -306,14 +276,13 @@ class Determination:
     returns (P, {"P1": ..., "P2": ...}); a failed simulation scores nan.
     """
 
-    def __init__(self, bowler, folders, *, trials=None, com: str = "segments", simulator_options=None):
+    def __init__(self, bowler, folders, *, trials=None, simulator_options=None):
         b = _load(bowler)
         self.bowler = b
         self.trials = trials if trials is not None else read_trials(folders)
         self.hand_length = float(b["segments"]["bowling_hand"]["length"])
         self.table = parameter_table(self.trials, self.hand_length)
-        self.com = _check_com(com)
-        self.sims = [_simulator(b, t.folder, com, simulator_options) for t in self.trials]
+        self.sims = [_simulator(b, t.folder, simulator_options) for t in self.trials]
         self.penalty_table = determination_table()
 
     def start(self) -> np.ndarray:
@@ -324,8 +293,7 @@ class Determination:
         """(score dict of fastbowl.scoring.score, result) of trial i for the values x."""
         tab = self.table if table is None else table
         kw = tab.kwargs(x, self.sims[i], i if trial_index is None else trial_index)
-        return _run_and_score(self.sims[i], kw, self.trials[i].recording, self.com, self.penalty_table,
-                              observe)
+        return _run_and_score(self.sims[i], kw, self.trials[i].recording, self.penalty_table, observe)
 
     def __call__(self, x):
         comps = {}
@@ -353,12 +321,11 @@ class Evaluation:
     are used). Calling it with the 4 free values returns (score, {"P4": score})."""
 
     def __init__(self, bowler, folder, table: ParameterTable, x, *, number: int = 4,
-                 com: str = "segments", simulator_options=None):
+                 simulator_options=None):
         b = _load(bowler)
         self.trial = Trial(folder)
         self.free = ParameterTable(trial_parameters(self.trial, 0, number))
-        self.com = _check_com(com)
-        self.sim = _simulator(b, self.trial.folder, com, simulator_options)
+        self.sim = _simulator(b, self.trial.folder, simulator_options)
         self.penalty_table = determination_table()
         kw = table.kwargs(x, self.sim, None)
         self.fixed = {k: v for k, v in kw.items() if k in ("contact", "wobbling", "ball_distance")}
@@ -369,7 +336,7 @@ class Evaluation:
     def score_x(self, x, observe: str = "summary"):
         kw = dict(self.fixed)
         kw.update(self.free.kwargs(x, self.sim, 0))
-        return _run_and_score(self.sim, kw, self.trial.recording, self.com, self.penalty_table, observe)
+        return _run_and_score(self.sim, kw, self.trial.recording, self.penalty_table, observe)
 
     def __call__(self, x):
         try:
