@@ -93,6 +93,30 @@ def truth_score(out: Path, changed: dict) -> dict:
             "com_velocity_release_mps": s["com_velocity_release_mps"]}
 
 
+def identifiability_check(m: dict, changed: dict) -> dict:
+    """Every parameter match.json marks identified: is the twin's true value (the built-in
+    bowler's value, or the twin's where it changed) inside its interval?"""
+    from fastbowl.simulate.simulator import Simulator
+    from fastbowl.studies.matching import matching_table
+
+    ident = m.get("identifiability")
+    if not ident:
+        return {"identified": 0, "inside": 0, "outside": []}
+    sim = Simulator("felton2014", "torque")
+    table = matching_table(sim)
+    true = dict(zip(table.names, table.base_values(sim)))
+    true.update({k: v for k, (_, v) in changed.items()})
+    rows = {}
+    for name, d in ident["parameters"].items():
+        if d["identified"]:
+            lo, hi = d["interval"]
+            rows[name] = {"true": float(true[name]), "found": d["value"], "interval": [lo, hi],
+                          "inside": bool(lo <= true[name] <= hi)}
+    return {"identified": len(rows), "inside": sum(r["inside"] for r in rows.values()),
+            "outside": [k for k, r in rows.items() if not r["inside"]], "parameters": rows,
+            "correlated_pairs": len(ident["correlated_pairs"])}
+
+
 def table_rows(m: dict) -> str:
     lines = ["Table 8.3 layout          thesis   twin match"]
     for k, v in THESIS_8_3.items():
@@ -142,7 +166,10 @@ def main(argv=None) -> int:
                     score_percent=m["score_percent"], start_score_percent=m["start_score_percent"],
                     components=m["components"], joint_rms_deg=m["joint_rms_deg"],
                     penalties_incurred=m["penalties_incurred"])
+        info["identifiability_check"] = identifiability_check(m, changed)
         print(table_rows(m))
+        print("identified parameters with the true value inside their interval: "
+              f"{info['identifiability_check']['inside']} of {info['identifiability_check']['identified']}")
         print(f"start {m['start_score_percent']:.3f} % -> {m['score_percent']:.3f} %, "
               f"{m['evaluations']} evaluations ({m['method']}), {wall:.0f} s wall, penalties "
               f"{'incurred' if m['penalties_incurred'] else 'none'}")

@@ -155,7 +155,9 @@ def test_com_mass_and_translation(bowler):
                                    "q26": 50.9, "q27": -27.3, "q28": -1.63, "q29": -200.0,
                                    "AXM": 10.0, "AML": -20.0, "ALK": 35.0, "AGF": 40.0})
     com, m = whole_body_com(p, bowler.data)
-    assert m == pytest.approx(85.7992)  # rigid + wobbling masses of the bowler file (Table 5.5 note: 85.80)
+    # rigid + wobbling masses of the bowler file (Table 5.5 note: 85.80) and the ball (0.163 kg),
+    # as the model counts its COM
+    assert m == pytest.approx(85.7992 + (0.163 if "ball" in p else 0.0))
     shifted = {k: v + np.array([1.0, -0.5]) for k, v in p.items()}
     com2, _ = whole_body_com(shifted, bowler.data)
     np.testing.assert_allclose(com2 - com, [[1.0, -0.5]])

@@ -28,13 +28,16 @@ def test_front_foot_contact_within_one_frame(processed):
     assert 0.0 <= processed["t_ffc"] - PRE < FRAME
 
 
-def test_release_window_start_within_one_frame_and_release_after_it(processed, kin):
+def test_release_between_frames_and_window_before_it(processed, kin):
+    """The release instant (the free-flight path fitted back to where it leaves the in-hand
+    path) within 1 ms of the true separation (measured 0.1 ms; the 2 cm rule's frame, thesis
+    5.5.1, lags it by construction); the release window (7.2.2.2) starts at a frame with the
+    ball still held, at most two frames before it."""
     true = PRE + kin.release_time
     t_win = processed["k_win"] * FRAME
-    t_br = processed["t_br"]
-    assert abs(t_win - true) < FRAME
-    # the 2 cm growth criterion (thesis 5.5.1) lags the true separation by construction (7.2.2.2)
-    assert t_win < t_br <= true + 3 * FRAME
+    assert abs(processed["t_br"] - true) < 1e-3
+    assert processed["k_br"] * FRAME > true
+    assert true - 2 * FRAME - 1e-9 <= t_win < true
 
 
 def test_joint_angles_within_half_a_degree_rms(processed, kin):

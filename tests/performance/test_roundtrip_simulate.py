@@ -39,18 +39,50 @@ def trip(sim, tmp_path_factory, bowler):
 
 
 def test_instants(trip, sim):
-    assert abs(trip["t_ffc"] - PRE) < FRAME
-    # release window (section 7.2.2.2): from the last frame the ball-wrist distance is within 5 mm
-    # of its held value (the hand-ball spring stretches before release as the ball is whipped)
-    # to the 2 cm rule, which comes after the separation; the simulation's release is inside
-    assert trip["k_win"] * FRAME <= PRE + sim.release_time + FRAME
-    assert trip["t_br"] > PRE + sim.release_time
-    # the window start agrees, to a frame, with the same rule applied to the true distance
-    frames = np.arange(trip["k_br"]) * FRAME - PRE
-    d = np.hypot(*(sim.points["ball"] - sim.points["bowling_wrist"]).T)
-    d_true = np.interp(frames, sim.time, d)
-    inside = np.nonzero((frames >= 0.0) & (np.abs(d_true - trip["held"]) <= 0.005))[0]
-    assert abs(trip["k_win"] - inside[-1]) <= 1
+    """FFC within one force sample of the simulation's start plus its 25 N rise; the release
+    (between frames: the free-flight path fitted back to where it leaves the hand) within 1 ms
+    of the simulation's (target: one 3.3 ms frame; measured 0.1 ms); the 2 cm rule's frame
+    after it; the release window (7.2.2.2) from a frame with the ball still held."""
+    assert 0.0 <= trip["t_ffc"] - PRE < 1.5e-3
+    t_rel = trip["t_br"] - trip["t_ffc"]
+    assert abs(t_rel - sim.release_time) < 1e-3
+    assert trip["k_br"] * FRAME > PRE + sim.release_time
+    assert trip["k_win"] * FRAME < PRE + sim.release_time
+
+
+def test_com_velocity_one_definition(trip, sim):
+    """The model's COM (every body, the ball included): at FFC from the flight before contact,
+    at release by the impulse-momentum theorem; within 0.05 m/s per component of the
+    simulation's own (measured <= 0.02). The markers' COM differentiated at release misses
+    the wobbling masses' motion by more (measured (+0.16, +0.34) m/s)."""
+    np.testing.assert_allclose(trip["v_com_ffc"], sim.summary["com_velocity_ffc_mps"], atol=0.05)
+    np.testing.assert_allclose(trip["v_com_br"], sim.summary["com_velocity_release_mps"], atol=0.05)
+    assert trip["in_flight"]
+
+
+def test_peak_forces_signed(trip, sim):
+    """Peak forces as ``simulate`` reports them: the signed extreme (the braking peak of the
+    horizontal force is negative), within 3 % (measured 0.4 %: the 66-80 Hz filter)."""
+    peak = sim.summary["peak_grf_N"]
+    assert peak[0] < 0 and trip["peak"][0] < 0
+    np.testing.assert_allclose(trip["peak"], peak, rtol=0.03)
+
+
+@pytest.mark.parametrize("force_n", [5.0, 10.0, 20.0])
+def test_ffc_robust_to_force_noise(sim, tmp_path, bowler, force_n):
+    """Issue 21 item 6: the contact threshold comes from the force's noise floor before contact
+    (max(25 N, 5 SD)), then back to the thesis's 25 N: with 5, 10 and 20 N noise FFC stays
+    within 1.5 ms of the simulation's start (a fixed 25 N threshold fires in the flight phase at
+    20 N: 10 % of noise samples exceed it)."""
+    from fastbowl.performance.pipeline import process_trial
+    from fastbowl.performance.synth import write_synthetic_c3d
+
+    f = tmp_path / "noisy.c3d"
+    write_synthetic_c3d(str(f), sim, force_noise_n=force_n, seed=7)
+    r = process_trial(str(f), bowler.data)
+    assert 0.0 <= r["t_ffc"] - PRE < 1.5e-3
+    assert r["noise_floor"].sd == pytest.approx(force_n, rel=0.3)
+    assert r["noise_floor"].threshold == pytest.approx(max(25.0, 5 * r["noise_floor"].sd))
 
 
 def test_joint_angles(trip, sim):
@@ -75,8 +107,9 @@ def test_net_impulse_same_interval(trip, sim):
     np.testing.assert_allclose(trip["net_impulse"], net, rtol=0.01)
 
 
-def test_ball_release_speed(trip, sim):
-    assert np.hypot(*trip["v_ball"]) == pytest.approx(sim.summary["ball_release_speed_mps"], rel=0.01)
+def test_ball_release_velocity(trip, sim):
+    """Within 0.2 m/s per component (measured 0.03)."""
+    np.testing.assert_allclose(trip["v_ball"], sim.summary["ball_release_velocity_mps"], atol=0.2)
 
 
 def test_com_velocity_before_impact(trip, sim):

@@ -24,13 +24,29 @@ def test_the_tables_hold_the_rows_of_their_sections():
     joints = {f"{j}_beyond_range_deg" for j in ANGLE_BOUNDS_DEG}
     assert not det & joints
     match = {r.quantity for r in matching_table()}
-    assert match == det | joints
+    # 8.3.2 adds Table 8.2's joint ranges; fastbowl's two FFC rows keep a run's start a contact
+    assert match == det | joints | {"ffc_vertical_force_excess_N", "ffc_heel_force_N"}
     opt = optimisation_table(1000.0, 800.0)
     assert {r.quantity for r in opt} == joints | {"bowling_shoulder_peak_angular_velocity_deg_s",
                                                   "bowling_wrist_peak_angular_velocity_deg_s"}
     # the sizes the thesis prints are marked printed; the chosen ones not
     assert all(r.printed for r in opt)
     assert all(r.printed == (r.quantity in joints) for r in matching_table())
+
+
+def test_foot_contact_rows_from_the_first_sample():
+    """The FFC rows: 1 % per N of front vertical force over 25 N and of heel force at t = 0."""
+    from types import SimpleNamespace
+
+    from fastbowl.scoring import foot_contact_quantities
+
+    grf = {"front_total": np.array([[0.0, 40.0], [0.0, 500.0]]),
+           "front_heel": np.array([[0.0, 12.0], [0.0, 100.0]])}
+    q = foot_contact_quantities(SimpleNamespace(grf=grf))
+    assert q == {"ffc_vertical_force_excess_N": 15.0, "ffc_heel_force_N": 12.0}
+    table = matching_table()
+    total, per = apply_penalties(_zeros(table) | q, table)
+    assert total == pytest.approx(27.0)
 
 
 def test_matching_penalties_add_percent_per_unit_beyond_the_bound():

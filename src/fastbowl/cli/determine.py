@@ -29,6 +29,8 @@ def register(sub) -> None:
     p.add_argument("--evaluate", metavar="DIR", default=None,
                    help="a further performance folder simulated with the determined parameters (7.5)")
     p.add_argument("--out", required=True, help="output folder (replaced only when the run succeeds)")
+    p.add_argument("--no-identifiability", dest="identifiability", action="store_false",
+                   help="skip determine.json's identifiability (n + 1 more runs per trial; docs/determine.md)")
     add_search_arguments(p, default_method=DEFAULT_METHOD, default_evaluations=DEFAULT_EVALUATIONS)
     p.set_defaults(func=run)
 
@@ -99,6 +101,8 @@ def determine(args, progress=None) -> dict:
         ev = (ev, ex)
     doc["penalties_incurred"] = any(t["penalties_incurred"] for t in doc["trials"]) or bool(
         doc["evaluation"] and doc["evaluation"]["penalties_incurred"])
+    doc["identifiability"] = (study.identifiability(x, best)
+                              if getattr(args, "identifiability", True) else None)
     doc["wall_s"] = time.perf_counter() - t0
     return {"document": doc, "study": study, "x": x, "evaluation": ev}
 
@@ -129,6 +133,10 @@ def run(args) -> int:
                 runs.append(entry(f"evaluation (trial {len(study.trials) + 1})", ev.trial,
                                   ev.score_x(ex, observe="full")[1]))
             write_determine_figures(runs, tmp)
+            if doc.get("identifiability") is not None:
+                from fastbowl.report.figures import identifiability_figure
+
+                identifiability_figure(doc["identifiability"], tmp / "identifiability.png")
     print(f"wrote {args.out}: score {doc['score_percent']:.2f} % over {len(study.trials)} trials"
           + (f", evaluation {doc['evaluation']['score_percent']:.2f} %" if doc["evaluation"] else "")
           + f", {doc['evaluations']} evaluations, penalties {'yes' if doc['penalties_incurred'] else 'none'}")

@@ -30,6 +30,8 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, help="output folder (replaced only when the run succeeds)")
     p.add_argument("--bounds", metavar="BOUNDS.toml", help="override parameter bounds: "
                    "'name = [low, high]' in SI units (names: docs/match.md)")
+    p.add_argument("--no-identifiability", dest="identifiability", action="store_false",
+                   help="skip match.json's identifiability (120 more runs; docs/match.md)")
     add_search_arguments(p, default_method=DEFAULT_METHOD, default_evaluations=DEFAULT_EVALUATIONS)
     p.set_defaults(func=run)
 
@@ -192,6 +194,8 @@ def run(args: argparse.Namespace) -> int:
         "against": {"performance": args.performance} if args.performance else {"targets": args.targets},
         "bowler": bowler.name,
         "reproduce": reproduce,
+        "identifiability": (fun.identifiability(x, s["score_percent"], skip=inert_parameters(sim, table))
+                            if args.identifiability else None),
     }
     with atomic_output_dir(args.out) as tmp:
         write_bowler(bowler, table, x, sim, tmp / "bowler.toml", how,
@@ -203,6 +207,10 @@ def run(args: argparse.Namespace) -> int:
             from fastbowl.performance.folder import read_folder
 
             write_match_figures(tmp, result, read_folder(args.performance) if args.performance else None)
+            if out["identifiability"] is not None:
+                from fastbowl.report.figures import identifiability_figure
+
+                identifiability_figure(out["identifiability"], tmp / "identifiability.png")
     comps = ", ".join(f"{k.split('_')[0]} {s[k]:.3g}" for k in s["components_used"])
     print(f"wrote {args.out}: score {s['score_percent']:.3f} % (start {start_score:.3f} %; {comps}; "
           f"penalties {s['penalty_percent']:.3g}) after {res.nfev} evaluations, {wall:.0f} s")

@@ -57,7 +57,8 @@ def _choose_plate(trial: C3DTrial, plates, plate: int | None):
     if not loaded:
         peaks = ", ".join(f"plate {p.index + 1}: {p.vertical.max():.1f} N" for p in plates)
         raise InputError(src, "FORCE_PLATFORM", f"no force plate's vertical force ever exceeds "
-                         f"its noise floor + {CONTACT_THRESHOLD_N:.0f} N ({peaks}): no front foot contact")
+                         f"{CONTACT_THRESHOLD_N:.0f} N (and 5 noise SDs) above its noise floor "
+                         f"({peaks}): no front foot contact")
     if len(loaded) > 1:
         raise InputError(src, "FORCE_PLATFORM", f"plates {[p.index + 1 for p in loaded]} are all "
                          "loaded; say which one the front foot struck with --plate N")
@@ -105,8 +106,8 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
     j_ffc = contact_onset(plate.vertical, floor)
     if j_ffc is None:
         raise InputError(src, f"force plate {plate.index + 1}",
-                         f"vertical force never exceeds its noise floor ({floor.baseline:.1f} N) + "
-                         f"{floor.threshold:.0f} N (peak {plate.vertical.max():.1f} N): no front foot contact")
+                         f"vertical force never exceeds {floor.threshold:.0f} N above its noise floor "
+                         f"({floor.baseline:.1f} N; peak {plate.vertical.max():.1f} N): no front foot contact")
     if j_ffc == 0:
         raise InputError(src, f"force plate {plate.index + 1}", "vertical force is already above "
                          f"{CONTACT_THRESHOLD_N:.0f} N at the first sample: the recording starts after contact")

@@ -262,3 +262,34 @@ def runup_curve(com_vx, ball_speed, path, optimum=None, thesis_optimum=None) -> 
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def identifiability_figure(ident: dict, path: Path) -> None:
+    """match.json's / determine.json's ``identifiability``: each parameter's interval (the score
+    within 0.1 percentage point, profile) as a bar on its bound range (0 = low, 1 = high), the
+    value a dot; identified parameters dark, the others light, inert ones grey."""
+    plt = _plt()
+    names = list(ident["parameters"])
+    n = len(names)
+    fig, ax = plt.subplots(figsize=(7.5, 1.2 + 0.16 * n))
+    for k, name in enumerate(names):
+        d = ident["parameters"][name]
+        lo, hi = d["interval"]
+        b = d.get("bounds")
+        y = n - 1 - k
+        if b is None or not b[1] > b[0]:
+            continue
+        s = lambda v: (v - b[0]) / (b[1] - b[0])
+        colour = "0.6" if d.get("inert") else ("C0" if d["identified"] else "C1")
+        ax.plot([s(lo), s(hi)], [y, y], color=colour, lw=4 if d["identified"] else 2, alpha=0.9)
+        ax.plot([s(d["value"])], [y], "k.", ms=4)
+    ax.set_yticks(range(n))
+    ax.set_yticklabels(names[::-1], fontsize=6)
+    ax.set_xlim(-0.02, 1.02)
+    ax.set_xlabel("bound range (0 = low, 1 = high)")
+    ax.set_title(f"identifiability: {ident['n_identified']} of {n} identified "
+                 f"(interval < {ident['identified_fraction']:g} of the range; "
+                 f"score within {ident['threshold_pp']:g} pp)", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -14,7 +14,7 @@ from fastbowl.scoring.penalties import (FFC_FORCE_N, PenaltyRule, angular_veloci
                                         penalty_quantities)
 from fastbowl.scoring.recording import (TARGET_KEYS, Recording, Targets, read_recording,
                                         read_targets)
-from fastbowl.scoring.score import release_state, score
+from fastbowl.scoring.score import release_state, residuals, score
 from fastbowl.scoring.timebase import resample, resample_angle, window, window_end
 
 __all__ = [
@@ -24,7 +24,7 @@ __all__ = [
     "defined_score", "determination_score", "determination_table", "kinematic_score_determination",
     "kinematic_score_matching", "landing_distance",
     "matching_score", "matching_table", "optimisation_table", "penalty_quantities",
-    "read_recording", "read_targets", "release_state", "resample", "resample_angle", "rms",
+    "read_recording", "read_targets", "release_state", "residuals", "resample", "resample_angle", "rms",
     "s1_force", "s2_com", "s3_trunk", "s4_ball", "s4_ball_speed", "s5_time", "s6_joints", "score",
     "trials_score", "velocity_for_landing", "window", "window_end",
 ]

@@ -177,3 +177,71 @@ def score(result, against: Recording | Targets, kind: str = "determination", *,
         "against": against.source,
         **extra,
     }
+
+
+def residuals(result, against: Recording | Targets, kind: str = "determination",
+              t_end: float | None = None, gravity: float | None = None) -> np.ndarray:
+    """The score's components as one vector of signed residuals r, with |r|^2 close to the
+    combination's square (eq 7.2 / 8.3 or the targets' RMS; penalties left out): for the local
+    (Gauss-Newton) curvature of the score (fastbowl.studies.identifiability).
+
+    Blocks, each divided by sqrt(number of components): S1 the per-sample differences
+    100 dF / Fz_max of both force components over sqrt(2 N) (|block|^2 = the mean of the two
+    RMS^2, >= S1^2); S2 and S4 the two velocity differences 100 dv / |v_rec| (|block|^2 <= S^2,
+    the L1 sum); S3 the per-sample trunk differences (deg) over sqrt(N); S5 the duration
+    difference (%); S6 every joint's per-sample differences (deg) over sqrt(9 N). ``t_end``
+    fixes the recording's window (the reference run's), so that runs of a finite-difference
+    Jacobian give vectors of one length: a run that releases earlier is held at its last state.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"unknown kind {kind!r} ({' or '.join(KINDS)})")
+    g = _gravity(result) if gravity is None else float(gravity)
+    rel = release_state(result)
+    blocks = []
+    if isinstance(against, Recording):
+        rec = against
+        if t_end is None:
+            t_end = window_end(result.time, result.release_time, rec.contact_time)
+        gm, _ = window(rec.grf_time, t_end)
+        am, _ = window(rec.angle_time, t_end)
+        tg, ta = rec.grf_time[gm], rec.angle_time[am]
+        hold = True  # a perturbed run may end before the reference window
+        sim_grf = resample(result.time, result.grf["front_total"], tg, hold)
+        d = 100.0 * (sim_grf - rec.grf[gm]) / rec.peak_vertical_force
+        blocks.append(d.T.ravel() / math.sqrt(2 * max(1, tg.size)))
+        blocks.append(100.0 * (rel["com_velocity"] - rec.com_velocity_release)
+                      / math.hypot(*rec.com_velocity_release))
+        tr = resample_angle(result.time, result.joint_angles["trunk"], ta, hold)
+        blocks.append(np.degrees(C.angle_difference(tr, rec.trunk[am])) / math.sqrt(max(1, ta.size)))
+        blocks.append(100.0 * (rel["ball_velocity"] - rec.ball_velocity_release)
+                      / math.hypot(*rec.ball_velocity_release))
+        if kind == "matching":
+            blocks.append(np.atleast_1d(100.0 * (rel["time"] - rec.contact_time) / rec.contact_time))
+            n9 = math.sqrt(len(TORQUE_JOINTS) * max(1, ta.size))
+            for j in TORQUE_JOINTS:
+                sim = resample_angle(result.time, result.joint_angles[j], ta, hold)
+                blocks.append(np.degrees(C.angle_difference(sim, rec.joint_angles[j][am])) / n9)
+    elif isinstance(against, Targets):
+        tg = against
+        if tg.com_velocity is not None:
+            blocks.append(100.0 * (rel["com_velocity"] - tg.com_velocity) / math.hypot(*tg.com_velocity))
+        if tg.trunk_angle_deg is not None:
+            blocks.append(np.atleast_1d(math.degrees(float(C.angle_difference(
+                rel["trunk_angle"], math.radians(tg.trunk_angle_deg))))))
+        target_v = None
+        if tg.ball_velocity is not None:
+            target_v = np.asarray(tg.ball_velocity, float)
+        elif tg.ball_speed is not None and tg.landing_distance is not None:
+            target_v = np.asarray(velocity_for_landing(tg.ball_speed, tg.landing_distance,
+                                                       float(rel["ball_position"][1]), g), float)
+        if target_v is not None:
+            blocks.append(100.0 * (rel["ball_velocity"] - target_v) / math.hypot(*target_v))
+        elif tg.ball_speed is not None:
+            blocks.append(np.atleast_1d(100.0 * (float(np.hypot(*rel["ball_velocity"])) - tg.ball_speed)
+                                        / tg.ball_speed))
+        if tg.contact_time is not None:
+            blocks.append(np.atleast_1d(100.0 * (rel["time"] - tg.contact_time) / tg.contact_time))
+    else:
+        raise TypeError(f"residuals against a Recording or Targets, not {type(against).__name__}")
+    k = len(blocks) if isinstance(against, Targets) else (6 if kind == "matching" else 4)
+    return np.concatenate([np.ravel(b) for b in blocks]) / math.sqrt(max(1, k))

@@ -312,6 +312,34 @@ class Determination:
         """Per trial: the Table 7.2 components, score and penalties for the values x."""
         return [_report(self.score_trial(x, i)[0], i + 1, t.folder) for i, t in enumerate(self.trials)]
 
+    def identifiability(self, x, score_percent: float | None = None) -> dict:
+        """The ``identifiability`` block of determine.json at x (fastbowl.studies.identifiability):
+        the trials' residual vectors, each over sqrt(number of trials), on the windows of the
+        runs at x."""
+        from fastbowl.scoring import residuals
+        from fastbowl.scoring.timebase import window_end
+        from fastbowl.studies.identifiability import identifiability
+
+        n = len(self.trials)
+        t_ends = []
+        for i, t in enumerate(self.trials):
+            r = self.sims[i].run(**self.table.kwargs(x, self.sims[i], i), observe="summary")
+            t_ends.append(window_end(r.time, r.release_time, t.recording.contact_time))
+
+        def resid(xx):
+            out = []
+            for i, t in enumerate(self.trials):
+                try:
+                    r = self.sims[i].run(**self.table.kwargs(xx, self.sims[i], i), observe="summary")
+                except (InputError, FloatingPointError, ValueError, ZeroDivisionError):
+                    return None
+                if r.summary.get("status") != "ok":
+                    return None
+                out.append(residuals(r, t.recording, "determination", t_end=t_ends[i]))
+            return np.concatenate(out) / math.sqrt(n)
+
+        return identifiability(resid, x, self.table.bounds, self.table.names, score=score_percent)
+
 
 class Evaluation:
     """Section 7.5: an evaluation trial simulated with the determined common parameters, its own

@@ -331,6 +331,30 @@ class MatchObjective:
         r = self.sim.run(**self.table.kwargs(x, self.sim), observe=observe)
         return r, score(r, self.against, "matching")
 
+    def identifiability(self, x, score_percent: float | None = None, skip=()) -> dict:
+        """The ``identifiability`` block of match.json at x (fastbowl.studies.identifiability):
+        the residual vector of eq 8.3 (or the targets') on the window of the run at x."""
+        from fastbowl.scoring import Recording, residuals
+        from fastbowl.scoring.timebase import window_end
+        from fastbowl.studies.identifiability import identifiability
+
+        t_end = None
+        if isinstance(self.against, Recording):
+            r = self.sim.run(**self.table.kwargs(x, self.sim), observe="summary")
+            t_end = window_end(r.time, r.release_time, self.against.contact_time)
+
+        def resid(xx):
+            try:
+                r = self.sim.run(**self.table.kwargs(xx, self.sim), observe="summary")
+            except (FloatingPointError, ValueError, ZeroDivisionError):
+                return None
+            if r.summary.get("status") != "ok" or r.release_time is None:
+                return None
+            return residuals(r, self.against, "matching", t_end=t_end)
+
+        return identifiability(resid, x, self.table.bounds, self.table.names, score=score_percent,
+                               skip=skip)
+
     def __call__(self, x):
         try:
             r, s = self.evaluate(x)
