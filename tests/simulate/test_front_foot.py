@@ -107,7 +107,7 @@ def test_heel_clear_for_every_foot_orientation_under_25N(printed):
     natural length, so a re-matched initial state that keeps FFC under 25 N lands the MTP first.
     Measured 0.025 mm inside it from the printed state with the first-guess trunk functions (at or
     above it with the earlier calibrated ones), hence the 0.05 mm tolerance; the match itself also
-    penalises any heel force at t = 0 (fastbowl.studies.matching.FOOT_PENALTIES)."""
+    penalises any heel force at t = 0 (fastbowl.scoring.foot_contact_rows)."""
     felton = printed
 
     def state(dq):

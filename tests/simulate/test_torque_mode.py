@@ -113,7 +113,7 @@ def test_front_foot_contact_starts_at_first_contact(matched):
     """The thesis's FFC is the first frame with the ground reaction force above 25 N (section
     5.5.1): the built-in bowler's matched initial state (Appendix 9/11 within the 8.2.1 offsets)
     with its foot (docs/front-foot.md) carries less than that at t = 0 (the match penalises more:
-    fastbowl.studies.matching.FOOT_PENALTIES)."""
+    fastbowl.scoring.foot_contact_rows)."""
     grf0 = matched.grf["front_total"][0]
     assert matched.time[0] == 0.0
     assert 0.0 <= grf0[1] < 25.0, grf0

@@ -93,6 +93,17 @@ def test_outputs_and_score_falls(run_a):
         assert lo <= v <= hi
     # P is the mean of the trials' scores (eq 7.1)
     assert d["score_percent"] == pytest.approx(sum(t["score_percent"] for t in d["trials"]) / 2, rel=1e-12)
+    # identifiability: every parameter's profile interval inside its bounds, 31 runs
+    ident = d["identifiability"]
+    assert ident["runs"] == len(d["parameters"]) + 1 and set(ident["parameters"]) == set(d["parameters"])
+    for name, q in ident["parameters"].items():
+        lo, hi = d["bounds"][name]
+        assert lo - 1e-12 <= q["interval"][0] <= q["interval"][1] <= hi + 1e-12, name
+        assert isinstance(q["identified"], bool)
+        assert q["identified"] == (q["interval_fraction_of_range"] < ident["identified_fraction"])
+    assert ident["identified"] == [n for n, q in ident["parameters"].items() if q["identified"]]
+    for pair in ident["correlated_pairs"]:
+        assert abs(pair["r"]) > 0.9
 
 
 def test_bowler_written_with_the_values(run_a):

@@ -161,6 +161,8 @@ def test_match_targets_short_budget(tmp_path):
     assert m["evaluations"] == 24 and m["seed"] == 3 and m["method"] == "cmaes"
     assert m["score_percent"] < m["start_score_percent"]
     assert len(m["parameters"]) == 119
+    # four target numbers (COM and ball velocity) cannot determine 119 parameters alone
+    assert m["identifiability"]["rank"] <= 4
     for name, v in m["parameters"].items():
         lo, hi = m["bounds"][name]
         assert lo <= v <= hi, name
@@ -223,8 +225,17 @@ def test_match_performance_all_six(tmp_path, twin_folder):
     assert set(m["joint_rms_deg"]) == {"front_mtp", "front_ankle", "front_knee", "front_hip",
                                        "back_hip", "front_shoulder", "bowling_shoulder",
                                        "bowling_elbow", "bowling_wrist"}
-    # 24 evaluations (about one CMA-ES generation of 18 and a bit): measured 7.50 -> 6.98 %
+    # 24 evaluations (about one CMA-ES generation of 18 and a bit)
     assert m["score_percent"] < 0.95 * m["start_score_percent"]
+    # identifiability against all six components: 120 runs; the inert MTP stiffness never
+    # identified; every interval inside its bounds; the per-sample residuals see more than the
+    # four numbers of the targets (rank > 4)
+    ident = m["identifiability"]
+    assert ident["runs"] == 120 and ident["rank"] > 4
+    assert not ident["parameters"]["passive.front_mtp_stiffness"]["identified"]
+    for name, q in ident["parameters"].items():
+        lo, hi = m["bounds"][name]
+        assert lo - 1e-12 <= q["interval"][0] <= q["interval"][1] <= hi + 1e-12, name
 
 
 def test_performance_of_another_bowler(tmp_path, twin_folder):
@@ -290,11 +301,11 @@ def scheduler(tmp_path_factory):
 
 @pytest.mark.timeout(600)
 def test_dask_equals_local(tmp_path, scheduler):
-    rc, local = _match(tmp_path, "local", "--seed", "5")
+    rc, local = _match(tmp_path, "local", "--seed", "5", "--no-identifiability")
     assert rc == 0
     out = tmp_path / "dask"
     rc = main(["match", "--bowler", "felton2014", "--targets", str(tmp_path / "other_targets.toml"), "--out", str(out),
-               "--evaluations", "24", "--seed", "5", "--scheduler", scheduler])
+               "--evaluations", "24", "--seed", "5", "--scheduler", scheduler, "--no-identifiability"])
     assert rc == 0
     a = json.loads((local / "match.json").read_text())
     b = json.loads((out / "match.json").read_text())
@@ -326,10 +337,11 @@ def test_checkpoint_resume_equals_one_run(tmp_path):
     """A match stopped at 24 evaluations (inside its second CMA-ES generation) and resumed to 36 gives the
     result of one 36-evaluation run."""
     ck = tmp_path / "run.sqlite"
-    rc, _ = _match(tmp_path, "a", "--checkpoint", str(ck))  # 24 evaluations
+    rc, _ = _match(tmp_path, "a", "--checkpoint", str(ck), "--no-identifiability")  # 24 evaluations
     assert rc == 0
     targets = tmp_path / "other_targets.toml"
-    common = ["match", "--bowler", "felton2014", "--targets", str(targets), "--workers", "1"]
+    common = ["match", "--bowler", "felton2014", "--targets", str(targets), "--workers", "1",
+              "--no-identifiability"]
     assert main(common + ["--out", str(tmp_path / "b"), "--evaluations", "36", "--checkpoint",
                           str(ck), "--resume"]) == 0
     assert main(common + ["--out", str(tmp_path / "c"), "--evaluations", "36"]) == 0

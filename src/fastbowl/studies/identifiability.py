@@ -16,8 +16,9 @@ of the optimum's score. The profile, not the marginal (others held), because the
 whether some other combination of parameters can make up for a change: a marginal interval is
 never wider than the profile and calls a parameter determined when another can take its place.
 For a quadratic model the profile half-width is sqrt(C_ii c) with C = (J^T J + lam I)^-1 and
-c = (s0 + 0.1)^2 - (the model's minimum)^2; its centre is the model's minimum (the optimum
-itself when the search converged). A parameter is ``identified`` when its interval is narrower
+c = (s0 + 0.1)^2 - s0^2 (s0 = |r0|), centred on the optimum: the search's optimum is taken as
+the minimum (it found none better; the gradient term is dropped, as Gauss-Newton does at
+convergence). ``model_minimum_percent`` says how far below s0 the linear model itself would go. A parameter is ``identified`` when its interval is narrower
 than :data:`IDENTIFIED_FRACTION` of its bound range; two parameters are strongly correlated when
 |C_ij| / sqrt(C_ii C_jj) > :data:`CORRELATION` (they trade off against each other).
 
@@ -82,15 +83,18 @@ def analyse(r0: np.ndarray, J: np.ndarray, x: np.ndarray, bounds: np.ndarray,
     H = J.T @ J + lam * np.eye(x.size)
     C = np.linalg.inv(H)
     g = J.T @ r0
-    du_min = -C @ g
-    f_min = float(r0 @ r0 + g @ du_min)   # the model's minimum of |r|^2 + lam |du|^2
-    c = max((base + threshold) ** 2 - f_min, 0.0)
+    # diagnostic: the model's own minimum of |r|^2 + lam |du|^2 (below |r0|^2 when the linear
+    # model sees a descent the search did not find: the model is only local)
+    f_min = float(r0 @ r0 - g @ C @ g)
+    # the search's optimum is taken as the minimum (it found none better): the interval is
+    # centred on it and the score may rise by the threshold, c = (|r0| + 0.1)^2 - |r0|^2
+    c = c_prior
     half = np.sqrt(np.clip(np.diag(C), 0.0, None) * c)
     sd = np.sqrt(np.clip(np.diag(C), 0.0, None))
     corr = C / np.outer(sd, sd)
     params = {}
     for i, name in enumerate(names):
-        centre = x[i] + du_min[i] * rng[i]
+        centre = x[i]
         a, b = centre - half[i] * rng[i], centre + half[i] * rng[i]
         inert = i in skip
         params[name] = {
