@@ -237,6 +237,6 @@ def test_parameter_table_of_section_7_2(folders):
     perf = json.loads((folders[0] / "performance.json").read_text())
     a = read_folder(folders[0])["angles"]
     win = [np.interp(perf["instants"][k], a["time"], a["bowling_shoulder"])
-           for k in ("release_window_start_time_s", "release_time_s")]
+           for k in ("release_window_start_time_s", "release_detected_time_s")]
     assert b["trial1_release_shoulder_angle"] == pytest.approx(win, abs=1e-12)
     assert b["trial2_com_vy_offset"] == [-0.1, 0.1] and b["trial2_trunk_angular_velocity_offset"] == [-1.0, 1.0]
