@@ -18,7 +18,7 @@ seeds 1-4; eq 7.2 per trial, the README's "from your own trials" set-up; target 
     python tools/processing_table.py --out runs/processing [--optimum OPT/bowler.toml]
         [--seeds 3] [--quick]
 
-``--optimum``: a study optimum's bowler (e.g. `fastbowl optimise technique ... --evaluations 200`)
+``--optimum``: a study optimum's bowler (e.g. `fastbowl optimise configuration ... --evaluations 200`)
 as one more, different delivery. Writes OUT/processing.json and prints the markdown tables.
 """
 
@@ -176,7 +176,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     deliveries = [("matched (torque)", "felton2014", "torque"), ("matched (angle)", "felton2014", "angle")]
     if a.optimum:
-        deliveries.append(("technique optimum (torque)", a.optimum, "torque"))
+        deliveries.append(("study optimum (torque)", a.optimum, "torque"))
     table = {"targets": TARGETS, "deliveries": {}, "ffc": []}
     for name, bowler, mode in deliveries:
         b = load_bowler(bowler)

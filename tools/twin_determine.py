@@ -181,7 +181,19 @@ def main(argv=None) -> int:
     true = {p.name: float(v) for p, v in zip(base_study.table.parameters[:18], x_true[:18])}
     for p in base_study.table.parameters[18:22]:
         true[p.name] = float(base_study.table.base_values(base_study.sims[0])[base_study.table.names.index(p.name)])
+    ident = doc.get("identifiability") or {"parameters": {}, "correlated_pairs": []}
+    checked = {}
+    for name, q in ident["parameters"].items():
+        if q["identified"] and name in true:
+            lo, hi = q["interval"]
+            checked[name] = {"true": true[name], "found": q["value"], "interval": [lo, hi],
+                             "inside": bool(lo <= true[name] <= hi)}
     report = {
+        "identifiability_check": {
+            "identified": [n for n, q in ident["parameters"].items() if q["identified"]],
+            "checked": checked, "inside": sum(c["inside"] for c in checked.values()),
+            "outside": [n for n, c in checked.items() if not c["inside"]],
+            "correlated_pairs": ident["correlated_pairs"]},
         "table_7_2": {
             "layout": list(THESIS_KEYS),
             **{f"trial_{t['trial']}": [t[k] for k in THESIS_KEYS] for t in doc["trials"]},

@@ -209,7 +209,7 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
     }
 
 
-PREIMPACT_FRAMES = 10
+PREIMPACT_FRAMES = 15
 PREIMPACT_MAX_RMS_M = 0.002
 
 
@@ -226,7 +226,8 @@ def integrate(t: np.ndarray, f: np.ndarray, t0: float, t1: float) -> np.ndarray:
 def _preimpact_velocity(t, com, i_ffc, t_ffc, g):
     """COM velocity at contact from a ballistic fit of the frames just before it.
 
-    Fits x = x0 + vx τ, y = y0 + vy τ + g τ²/2 (τ = t − t_ffc) to up to 10 frames before the
+    Fits x = x0 + vx τ, y = y0 + vy τ + g τ²/2 (τ = t − t_ffc) to up to 15 frames (50 ms at
+    300 Hz; more frames, less noise: in flight the COM is exactly ballistic) before the
     contact frame. Only a bowler in flight moves so; the RMS residual (m) tells whether he was.
     Returns (velocity (2,) or None, rms or None, frames used).
     """
