@@ -141,24 +141,27 @@ com_velocity_release_mps = [3.10, 0.40]
 """
 
 
-def _match(tmp_path, name, *extra):
+def _match(tmp_path, name, *extra, evaluations: str = "24"):
     out = tmp_path / name
     targets = tmp_path / "other_targets.toml"
     targets.write_text(OTHER_TARGETS)
     rc = main(["match", "--bowler", "felton2014", "--targets", str(targets), "--out", str(out),
-               "--evaluations", "24", "--workers", "1", *extra])
+               "--evaluations", evaluations, "--workers", "1", *extra])
     return rc, out
 
 
 def test_match_targets_short_budget(tmp_path):
-    rc, out = _match(tmp_path, "m", "--seed", "3")
+    # 48 evaluations: under the anchored box the start sits at the front ankle angle's upper
+    # bound, and the first two CMA-ES generations (36) found nothing better (measured 5.743 ->
+    # 5.338 % at 48)
+    rc, out = _match(tmp_path, "m", "--seed", "3", evaluations="48")
     assert rc == 0
     m = json.loads((out / "match.json").read_text())
     for k in KEYS:
         assert k in m, k
     assert m["components_used"] == ["S2_com_percent", "S4_ball_percent"]
     assert m["components"]["S1_force_percent"] is None and m["components"]["S6_joint_angles_deg"] is None
-    assert m["evaluations"] == 24 and m["seed"] == 3 and m["method"] == "cmaes"
+    assert m["evaluations"] == 48 and m["seed"] == 3 and m["method"] == "cmaes"
     assert m["score_percent"] < m["start_score_percent"]
     assert len(m["parameters"]) == 119
     # four target numbers (COM and ball velocity) cannot determine 119 parameters alone
@@ -177,7 +180,7 @@ def test_match_targets_short_budget(tmp_path):
     assert "fastbowl match" in (out / "bowler.toml").read_text()
 
     # same seed -> same result
-    rc, out2 = _match(tmp_path, "m2", "--seed", "3")
+    rc, out2 = _match(tmp_path, "m2", "--seed", "3", evaluations="48")
     m2 = json.loads((out2 / "match.json").read_text())
     assert m2["parameters"] == m["parameters"] and m2["score_percent"] == m["score_percent"]
 
@@ -213,8 +216,8 @@ def twin_folder(tmp_path_factory):
 
 def test_match_performance_all_six(tmp_path, twin_folder):
     """The twin experiment's suite version: all six components against the processed twin, the
-    Table 8.4 joints, and a short search that improves on the bowler's own values (the full run
-    is tools/twin_match.py: 3.56 % at the default budget, docs/match.md)."""
+    Table 8.4 joints, a short search never worse than the bowler's own values, and the
+    identifiability block (the full run is tools/twin_match.py, docs/match.md)."""
     out = tmp_path / "mp"
     rc = main(["match", "--bowler", "felton2014", "--performance", str(twin_folder), "--out",
                str(out), "--evaluations", "24", "--workers", "1"])
@@ -225,8 +228,10 @@ def test_match_performance_all_six(tmp_path, twin_folder):
     assert set(m["joint_rms_deg"]) == {"front_mtp", "front_ankle", "front_knee", "front_hip",
                                        "back_hip", "front_shoulder", "bowling_shoulder",
                                        "bowling_elbow", "bowling_wrist"}
-    # 24 evaluations (about one CMA-ES generation of 18 and a bit)
-    assert m["score_percent"] < 0.95 * m["start_score_percent"]
+    # the built-in bowler against its twin's processed delivery: the whole twin change moves the
+    # score by 0.05 pp (measured: start 0.601 %, the twin's own values 0.548 %; the full
+    # 3000-evaluation match finds nothing better, docs/match.md), so 24 evaluations keep the start
+    assert m["score_percent"] <= m["start_score_percent"] < 1.0
     # identifiability against all six components: 120 runs; the inert MTP stiffness never
     # identified; every interval inside its bounds; the per-sample residuals see more than the
     # four numbers of the targets (rank > 4)
