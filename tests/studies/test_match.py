@@ -231,7 +231,8 @@ def test_match_performance_all_six(tmp_path, twin_folder):
     # the built-in bowler against its twin's processed delivery: the whole twin change moves the
     # score by 0.05 pp (measured: start 0.601 %, the twin's own values 0.548 %; the full
     # 3000-evaluation match finds nothing better, docs/match.md), so 24 evaluations keep the start
-    assert m["score_percent"] <= m["start_score_percent"] < 1.0
+    # (to round-off: the final run observes the full output)
+    assert m["score_percent"] <= m["start_score_percent"] + 1e-9 and m["start_score_percent"] < 1.0
     # identifiability against all six components: 120 runs; the inert MTP stiffness never
     # identified; every interval inside its bounds; the per-sample residuals see more than the
     # four numbers of the targets (rank > 4)
