@@ -64,7 +64,7 @@ def _ballistic_fit(t, ball, t0, g):
 
 def release_instant(t: np.ndarray, ball: np.ndarray, k_br: int, g: float = -9.81,
                     fit_frames: int = RELEASE_FIT_FRAMES, search_frames: int = RELEASE_SEARCH_FRAMES,
-                    step: float = 2e-5) -> dict:
+                    step: float = 2e-5, dist: np.ndarray | None = None) -> dict:
     """The instant the ball left the hand, between marker frames, and its velocity then.
 
     The 2 cm rule (:func:`ball_release_frame`, 5.5.1) finds a frame ``k_br`` at which the ball
@@ -77,8 +77,12 @@ def release_instant(t: np.ndarray, ball: np.ndarray, k_br: int, g: float = -9.81
     a ``step`` grid) to the ``search_frames`` frames before ``k_br`` and the fit frames, with the
     free-flight fit redone on the frames after ``t_r`` (twice).
 
+    When the fit runs to its earliest candidate (no in-hand curvature above the marker noise) and
+    the ball-wrist distance ``dist`` is given, t_r is where that distance starts to grow
+    (:func:`distance_growth_instant`) instead.
+
     Returns {"time": t_r (s, the file's time base), "velocity": (2,) m/s at t_r, "fit_rms_m",
-    "fit_first_frame", "frames": frames fitted}.
+    "fit_first_frame", "frames": frames fitted, "method"}.
     """
     k_fit = k_br
     lo = max(0, k_br - search_frames)
@@ -107,7 +111,32 @@ def release_instant(t: np.ndarray, ball: np.ndarray, k_br: int, g: float = -9.81
         if k_new == k_fit:
             break
         k_fit = min(k_new, k_br)
+    method = "free flight"
+    if t_r <= t[lo] + step and dist is not None:
+        # no in-hand curvature seen above the noise (the fit ran to its earliest candidate):
+        # the instant the ball-wrist distance starts to grow instead
+        t_r, method = distance_growth_instant(t, dist, k_br, step=step), "distance growth"
+        k_fit = min(int(np.searchsorted(t, t_r, side="right")), k_br)
     sl = slice(k_fit, min(t.size, k_fit + fit_frames))
     p0, v0, rms = _ballistic_fit(t[sl], ball[sl], t_r, g)
     return {"time": t_r, "velocity": v0, "fit_rms_m": rms, "fit_first_frame": int(k_fit),
-            "frames": int(sl.stop - sl.start)}
+            "frames": int(sl.stop - sl.start), "method": method}
+
+
+def distance_growth_instant(t: np.ndarray, dist: np.ndarray, k_br: int, before: int = 6,
+                            after: int = 3, step: float = 2e-5) -> float:
+    """The instant the ball-wrist distance starts to grow (s): d = h before it, h + b tau +
+    c tau^2 after (tau = t - t_r), least squares over ``before`` frames before the 2 cm frame
+    ``k_br`` to ``after`` frames after it (t_r on a ``step`` grid). Biased late by about a
+    frame (the growth starts slowly); the fallback of :func:`release_instant`."""
+    idx = np.arange(max(0, k_br - before), min(t.size, k_br + after + 1))
+    tt, dd = t[idx], dist[idx]
+    best, t_best = np.inf, float(t[k_br])
+    for tr in np.arange(tt[0], t[k_br], step):
+        tau = np.clip(tt - tr, 0.0, None)
+        a = np.column_stack([np.ones_like(tt), tau, tau * tau])
+        c, *_ = np.linalg.lstsq(a, dd, rcond=None)
+        ss = float(np.sum((a @ c - dd) ** 2))
+        if ss < best:
+            best, t_best = ss, float(tr)
+    return t_best

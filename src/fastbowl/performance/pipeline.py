@@ -142,7 +142,7 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
         raise InputError(src, "ball marker", f"ball release at frame {k_br} leaves fewer than "
                          f"{RELEASE_FIT_FRAMES} frames to fit the release velocity (file has {n})")
     g = float(bowler.get("gravity", {}).get("g", -9.81))
-    rel = release_instant(t, p2["ball"], k_br, g)
+    rel = release_instant(t, p2["ball"], k_br, g, dist=dist)
     t_br = rel["time"]
     v_ball, ball_rms = rel["velocity"], rel["fit_rms_m"]
     # the release window (7.2.2.2) starts at a frame with the ball still held: at least one
