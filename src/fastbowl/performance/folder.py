@@ -55,8 +55,11 @@ def summary(r: dict, bowler_name: str) -> dict:
             "ffc_analog_sample": r["j_ffc"] + off * r["trial"].samples_per_frame,
             "release_time_s": t_br - t_ffc, "release_frame": r["k_br"] + off,
             "release_detected_time_s": r["k_br"] / fp - t_ffc,
-            "release_from": "the ball's free-flight path fitted back to where it leaves the in-hand "
-                            "path (between frames), from the 2 cm rule's frame (5.5.1)",
+            "release_from": ("the ball's free-flight path fitted back to where it leaves the in-hand "
+                             "path (between frames), from the 2 cm rule's frame (5.5.1)"
+                             if rel["method"] == "free flight" else
+                             "where the ball-wrist distance starts to grow (no in-hand curvature "
+                             "above the marker noise), from the 2 cm rule's frame (5.5.1)"),
             "ffc_threshold_N": floor.threshold,
             "force_noise_floor": {"baseline_N": floor.baseline, "sd_N": floor.sd,
                                   "samples": floor.samples},
