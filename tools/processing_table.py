@@ -64,6 +64,9 @@ def recover(res, bowler_data, path: Path, noise_mm: float, force_n: float, seed:
         "ffc_ms": 1e3 * (d["instants"]["ffc_file_time_s"] - pre),
         "ffc_threshold_N": d["instants"]["ffc_threshold_N"],
         "release_ms": 1e3 * (d["release_time_s"] - s["release_time_s"]),
+        # the instant itself, on the file's time base (release_ms also holds FFC's own offset)
+        "release_instant_ms": 1e3 * (d["instants"]["ffc_file_time_s"] + d["release_time_s"]
+                                     - pre - s["release_time_s"]),
         "release_detected_ms": 1e3 * (d["instants"]["release_detected_time_s"] - s["release_time_s"]),
         "com_ffc_mps": diff(d["com_velocity_ffc_mps"], s["com_velocity_ffc_mps"]),
         "com_release_mps": diff(d["com_velocity_release_mps"], s["com_velocity_release_mps"]),
@@ -76,7 +79,7 @@ def recover(res, bowler_data, path: Path, noise_mm: float, force_n: float, seed:
 def worst(rows: list[dict]) -> dict:
     """The largest magnitude of each difference over rows (per component for vectors)."""
     out = {}
-    for k in ("ffc_ms", "release_ms", "release_detected_ms", "com_ffc_mps", "com_release_mps",
+    for k in ("ffc_ms", "release_instant_ms", "release_ms", "release_detected_ms", "com_ffc_mps", "com_release_mps",
               "com_release_markers_mps", "ball_mps", "peak_percent"):
         v = np.abs(np.array([r[k] for r in rows], float))
         out[k] = v.max(axis=0).tolist()
@@ -145,15 +148,17 @@ def own_trials(out: Path, noise_mm: float = 1.0, force_n: float = 4.0) -> dict:
 
 
 def markdown(table: dict) -> str:
-    lines = ["| delivery | markers (mm) | forces (N) | seeds | release (ms) | 2 cm rule (ms) | "
-             "COM at FFC (m/s) | COM at release (m/s) | ball at release (m/s) | peak Fx, Fy (%) |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| delivery | markers (mm) | forces (N) | seeds | release instant (ms) | release from FFC (ms) | "
+             "2 cm rule (ms) | COM at FFC (m/s) | COM at release (m/s) | ball at release (m/s) | "
+             "peak Fx, Fy (%) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     f2 = lambda v: ", ".join(f"{x:.3f}" for x in v)
     for name, d in table["deliveries"].items():
         for lvl in d["levels"]:
             w = lvl["worst"]
             lines.append(f"| {name} | {lvl['noise_mm']:g} | {lvl['force_noise_N']:g} | {lvl['seeds']} | "
-                         f"{w['release_ms']:.2f} | {w['release_detected_ms']:.2f} | {f2(w['com_ffc_mps'])} | "
+                         f"{w['release_instant_ms']:.2f} | {w['release_ms']:.2f} | "
+                         f"{w['release_detected_ms']:.2f} | {f2(w['com_ffc_mps'])} | "
                          f"{f2(w['com_release_mps'])} | {f2(w['ball_mps'])} | "
                          f"{', '.join(f'{x:.2f}' for x in w['peak_percent'])} |")
     lines += ["", "| force noise (N) | FFC threshold (N) | FFC - simulation start (ms), worst |", "|---|---|---|"]
