@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from fastbowl.performance.c3d_read import C3DTrial, read_c3d
-from fastbowl.performance.forceplates import CONTACT_THRESHOLD_N, first_above, plate_forces
+from fastbowl.performance.forceplates import (CONTACT_THRESHOLD_N, contact_onset, first_above,
+                                              noise_floor, plate_forces)
 
 
 def c3d_info(path: str, threshold: float = CONTACT_THRESHOLD_N) -> dict:
@@ -13,7 +14,9 @@ def c3d_info(path: str, threshold: float = CONTACT_THRESHOLD_N) -> dict:
 
     ``first_frame`` is ezc3d's header value (0-based: the file's 1-based first frame minus 1).
     Per plate, ``contact_frame_index`` is the 0-based point frame containing the first analog
-    sample whose vertical force exceeds ``threshold`` (N), or None if it never does.
+    sample whose vertical force exceeds ``threshold`` (N), or None if it never does;
+    ``noise_floor`` and ``process_contact_analog_sample`` are what ``fastbowl process`` uses
+    (the threshold from the noise floor before contact, docs/performance.md).
     """
     trial: C3DTrial = read_c3d(path)
     plates = plate_forces(trial)
@@ -22,6 +25,7 @@ def c3d_info(path: str, threshold: float = CONTACT_THRESHOLD_N) -> dict:
     for pf in plates:
         v = pf.vertical
         j = first_above(v, threshold)
+        floor = noise_floor(v, trial.analog_rate)
         plate_info.append({
             "index": pf.index + 1,
             "type": pf.type,
@@ -31,6 +35,9 @@ def c3d_info(path: str, threshold: float = CONTACT_THRESHOLD_N) -> dict:
             "contact_frame": None if j is None else trial.first_frame + j // spf,
             "contact_time_s": None if j is None else j / trial.analog_rate,
             "sign_flipped": pf.flipped,
+            "noise_floor": {"baseline_N": floor.baseline, "sd_N": floor.sd, "samples": floor.samples,
+                            "threshold_N": floor.threshold},
+            "process_contact_analog_sample": contact_onset(v, floor),
         })
     fp_types = trial.param("FORCE_PLATFORM", "TYPE")
     types = [int(t) for t in np.atleast_1d(fp_types)] if fp_types is not None and np.size(fp_types) else []
