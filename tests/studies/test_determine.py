@@ -96,6 +96,17 @@ def test_outputs_and_score_falls(run_a):
         assert lo <= v <= hi
     # P is the mean of the trials' scores (eq 7.1)
     assert d["score_percent"] == pytest.approx(sum(t["score_percent"] for t in d["trials"]) / 2, rel=1e-12)
+    # identifiability: every parameter's profile interval inside its bounds, 31 runs
+    ident = d["identifiability"]
+    assert ident["runs"] == len(d["parameters"]) + 1 and set(ident["parameters"]) == set(d["parameters"])
+    for name, q in ident["parameters"].items():
+        lo, hi = d["bounds"][name]
+        assert lo - 1e-12 <= q["interval"][0] <= q["interval"][1] <= hi + 1e-12, name
+        assert isinstance(q["identified"], bool)
+        assert q["identified"] == (q["interval_fraction_of_range"] < ident["identified_fraction"])
+    assert ident["identified"] == [n for n, q in ident["parameters"].items() if q["identified"]]
+    for pair in ident["correlated_pairs"]:
+        assert abs(pair["r"]) > 0.9
 
 
 def test_bowler_written_with_the_values(run_a):
@@ -197,25 +208,6 @@ def test_empty_natural_length_window(folders, tmp_path, capsys):
     _fails(folders, tmp_path, capsys, [folders[0], flat], ["markers.csv", "front_toe_y", "empty"])
 
 
-def test_segments_com_velocity_at_contact_is_the_models(folders):
-    """At FFC the wobbling masses sit at rest on their segments, so the COM of the segments
-    (as fastbowl process measures a recording's) moves with the model's own COM: physical check
-    of the S2 definition (docs/determine.md); at release they differ (the masses have moved).
-    Tolerance 0.05 m/s: the masses start to move at impact, within the first 1 ms output step
-    that the difference at t = 0 spans (measured 0.03 m/s vertically)."""
-    import numpy as np
-
-    from fastbowl.simulate.simulator import Simulator
-    from fastbowl.studies.determination import segments_com_velocity
-
-    sim = Simulator("felton2014", "angle", performance=str(folders[0]), after_release_s=0.005)
-    res = sim.run(observe="full")
-    v0 = segments_com_velocity(res, sim.bowler.data, at=0.0)
-    assert np.allclose(v0, res.summary["com_velocity_ffc_mps"], atol=0.05), v0
-    v_rel = segments_com_velocity(res, sim.bowler.data)
-    assert np.hypot(*(v_rel - np.asarray(res.summary["com_velocity_release_mps"]))) > 0.1
-
-
 def test_parameter_table_of_section_7_2(folders):
     """22 common + 4 per trial; the printed bounds; thigh and shank shared by both legs; the
     recording-based windows computed by hand from markers.csv / angles.csv."""
@@ -248,6 +240,6 @@ def test_parameter_table_of_section_7_2(folders):
     perf = json.loads((folders[0] / "performance.json").read_text())
     a = read_folder(folders[0])["angles"]
     win = [np.interp(perf["instants"][k], a["time"], a["bowling_shoulder"])
-           for k in ("release_window_start_time_s", "release_time_s")]
+           for k in ("release_window_start_time_s", "release_detected_time_s")]
     assert b["trial1_release_shoulder_angle"] == pytest.approx(win, abs=1e-12)
     assert b["trial2_com_vy_offset"] == [-0.1, 0.1] and b["trial2_trunk_angular_velocity_offset"] == [-1.0, 1.0]

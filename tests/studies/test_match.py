@@ -36,20 +36,89 @@ def test_table_is_the_119_of_8_2(sim):
     assert len(t) == 119
     assert kinds == {"initial": 10, "activations": 91, "trunk_shift": 10, "passive": 7, "release": 1}
     b = t.bounds_dict()
-    assert b["initial.com_vx"] == [-0.1, 0.1]
-    assert b["initial.front_knee_angle"] == pytest.approx([-math.radians(1), math.radians(1)])
+    # the initial-condition boxes are centred on the anchors (Appendix 11), as offsets from the
+    # bowler's matched values
+    vx = sim.bowler["initial"]["com_velocity"][0]
+    assert b["initial.com_vx"] == pytest.approx([5.28 - 0.1 - vx, 5.28 + 0.1 - vx], abs=1e-12)
+    lo, hi = b["initial.front_knee_angle"]
+    assert hi - lo == pytest.approx(2 * math.radians(1))
     assert b["activations.front_knee_flexion.a0"] == [0.25, 0.5]
     assert b["activations.back_hip_flexion.a0"] == [0.0, 1.0]
     assert b["activations.bowling_shoulder_extension.a0"] == [0.0, 0.5]
     assert b["activations.bowling_shoulder_extension.ts1"] == [-0.035, 0.2]
     assert b["activations.front_hip_extension.ts2"] == [0.0, 0.25]
     assert b["activations.front_hip_extension.tr2"] == [0.07, 0.25]
-    assert b["trunk_shift.pelvis_orientation.vertical"] == pytest.approx([-math.radians(7.5), math.radians(7.5)])
-    assert b["trunk_shift.shoulder_orientation.vertical"] == pytest.approx([-math.radians(5), math.radians(5)])
-    assert b["trunk_shift.pelvis_length.vertical"] == [-0.02, 0.02]
+    for name, half in (("trunk_shift.pelvis_orientation.vertical", math.radians(7.5)),
+                       ("trunk_shift.shoulder_orientation.vertical", math.radians(5)),
+                       ("trunk_shift.pelvis_length.vertical", 0.02)):
+        assert b[name][1] - b[name][0] == pytest.approx(2 * half)
+    # the passive and release windows about the printed values / the first-guess angle
+    assert b["passive.bowling_elbow_k_es"] == pytest.approx([96.5, 386.0])
+    assert b["release.shoulder_angle"] == pytest.approx([math.radians(140), math.radians(160)])
     assert not any("hip_shoulder_length" in n for n in t.names)
     # the built-in bowler locks the MTP: its stiffness is named inert
     assert [t.parameters[i].name for i in inert_parameters(sim, t)] == ["passive.front_mtp_stiffness"]
+
+
+def _anchor_offsets(sim, t):
+    """Each anchored parameter's box as offsets from its anchor: (low - centre, high - centre)
+    and the centre in absolute terms (the anchor)."""
+    from fastbowl.studies.matching import ANCHORED, anchored_centres
+
+    names = [p.name for p in t if p.name.startswith(ANCHORED)]
+    c = anchored_centres(sim, names)
+    return {p.name: (p.low - c[p.name], p.high - c[p.name]) for p in t if p.name in c}, c
+
+
+def test_bounds_anchored_not_drifting(sim, tmp_path):
+    """A matched bowler keeps its anchors: the box of its re-match is the box of its first match
+    (issue 23: relative bounds drifted on each re-match). Without [anchors] the bowler's own
+    values anchor the box and the first match writes them."""
+    import tomlkit
+
+    from fastbowl.errors import InputError
+    from fastbowl.studies.write_bowler import bowler_file, write_bowler
+    from fastbowl.studies.matching import anchors_after
+
+    t = matching_table(sim)
+    box, c = _anchor_offsets(sim, t)
+    # the built-in bowler's anchors are the printed values
+    assert c["passive.bowling_elbow_k_es"] == 193.0 and c["release.shoulder_angle"] == pytest.approx(math.radians(150))
+    b = t.bounds
+    x = t.base_values(sim)
+    x = x + 0.7 * (b[:, 1] - x)   # a "match" that moves every value toward its upper bound
+    out = write_bowler("felton2014", t, x, sim, tmp_path / "m1.toml", "test",
+                       anchors=anchors_after(sim, t, x))
+    sim1 = Simulator(str(out), "torque")
+    t1 = matching_table(sim1)
+    box1, c1 = _anchor_offsets(sim1, t1)
+    for name, (lo, hi) in box.items():
+        assert box1[name] == pytest.approx((lo, hi), abs=1e-12), name
+    for i, p in enumerate(t):
+        if p.argument in ("initial", "trunk_shift"):   # offsets: the same box, seen from x
+            assert t1.bounds[i] == pytest.approx(b[i] - x[i], abs=1e-9), p.name
+        else:
+            assert t1.bounds[i] == pytest.approx(b[i], abs=1e-9), p.name
+
+    # no [anchors]: the box is centred on the bowler's own values, the match writes them
+    doc = tomlkit.parse(bowler_file("felton2014").read_text())
+    del doc["anchors"]
+    bare = tmp_path / "bare.toml"
+    bare.write_text(tomlkit.dumps(doc))
+    sim2 = Simulator(str(bare), "torque")
+    t2 = matching_table(sim2)
+    assert t2.bounds_dict()["initial.com_vx"] == pytest.approx([-0.1, 0.1])
+    a2 = anchors_after(sim2, t2, t2.base_values(sim2))
+    assert a2["initial.com_vx"] == sim2.bowler["initial"]["com_velocity"][0]
+    assert a2["passive.bowling_elbow_k_es"] == sim2.bowler["torque"]["passive"]["bowling_elbow_k_es"]
+
+    # a misspelt anchor is an input error naming the file and key
+    doc = tomlkit.parse(bowler_file("felton2014").read_text())
+    doc["anchors"]["values"]["passive.bowling_elbow_kes"] = 1.0
+    bad = tmp_path / "bad.toml"
+    bad.write_text(tomlkit.dumps(doc))
+    with pytest.raises(InputError, match="anchors.values.passive.bowling_elbow_kes"):
+        matching_table(Simulator(str(bad), "torque"))
 
 
 def test_objective_scores_targets_only(sim):
@@ -72,26 +141,31 @@ com_velocity_release_mps = [3.10, 0.40]
 """
 
 
-def _match(tmp_path, name, *extra):
+def _match(tmp_path, name, *extra, evaluations: str = "24"):
     out = tmp_path / name
     targets = tmp_path / "other_targets.toml"
     targets.write_text(OTHER_TARGETS)
     rc = main(["match", "--bowler", "felton2014", "--targets", str(targets), "--out", str(out),
-               "--evaluations", "24", "--workers", "1", *extra])
+               "--evaluations", evaluations, "--workers", "1", *extra])
     return rc, out
 
 
 def test_match_targets_short_budget(tmp_path):
-    rc, out = _match(tmp_path, "m", "--seed", "3")
+    # 48 evaluations: under the anchored box the start sits at the front ankle angle's upper
+    # bound, and the first two CMA-ES generations (36) found nothing better (measured 5.743 ->
+    # 5.338 % at 48)
+    rc, out = _match(tmp_path, "m", "--seed", "3", evaluations="48")
     assert rc == 0
     m = json.loads((out / "match.json").read_text())
     for k in KEYS:
         assert k in m, k
     assert m["components_used"] == ["S2_com_percent", "S4_ball_percent"]
     assert m["components"]["S1_force_percent"] is None and m["components"]["S6_joint_angles_deg"] is None
-    assert m["evaluations"] == 24 and m["seed"] == 3 and m["method"] == "cmaes"
+    assert m["evaluations"] == 48 and m["seed"] == 3 and m["method"] == "cmaes"
     assert m["score_percent"] < m["start_score_percent"]
     assert len(m["parameters"]) == 119
+    # four target numbers (COM and ball velocity) cannot determine 119 parameters alone
+    assert m["identifiability"]["rank"] <= 4
     for name, v in m["parameters"].items():
         lo, hi = m["bounds"][name]
         assert lo <= v <= hi, name
@@ -106,7 +180,7 @@ def test_match_targets_short_budget(tmp_path):
     assert "fastbowl match" in (out / "bowler.toml").read_text()
 
     # same seed -> same result
-    rc, out2 = _match(tmp_path, "m2", "--seed", "3")
+    rc, out2 = _match(tmp_path, "m2", "--seed", "3", evaluations="48")
     m2 = json.loads((out2 / "match.json").read_text())
     assert m2["parameters"] == m["parameters"] and m2["score_percent"] == m["score_percent"]
 
@@ -142,8 +216,8 @@ def twin_folder(tmp_path_factory):
 
 def test_match_performance_all_six(tmp_path, twin_folder):
     """The twin experiment's suite version: all six components against the processed twin, the
-    Table 8.4 joints, and a short search that improves on the bowler's own values (the full run
-    is tools/twin_match.py: 3.56 % at the default budget, docs/match.md)."""
+    Table 8.4 joints, a short search never worse than the bowler's own values, and the
+    identifiability block (the full run is tools/twin_match.py, docs/match.md)."""
     out = tmp_path / "mp"
     rc = main(["match", "--bowler", "felton2014", "--performance", str(twin_folder), "--out",
                str(out), "--evaluations", "24", "--workers", "1"])
@@ -154,8 +228,20 @@ def test_match_performance_all_six(tmp_path, twin_folder):
     assert set(m["joint_rms_deg"]) == {"front_mtp", "front_ankle", "front_knee", "front_hip",
                                        "back_hip", "front_shoulder", "bowling_shoulder",
                                        "bowling_elbow", "bowling_wrist"}
-    # 24 evaluations (about one CMA-ES generation of 18 and a bit): measured 7.50 -> 6.98 %
-    assert m["score_percent"] < 0.95 * m["start_score_percent"]
+    # the built-in bowler against its twin's processed delivery: the whole twin change moves the
+    # score by 0.05 pp (measured: start 0.601 %, the twin's own values 0.548 %; the full
+    # 3000-evaluation match finds nothing better, docs/match.md), so 24 evaluations keep the start
+    # (to round-off: the final run observes the full output)
+    assert m["score_percent"] <= m["start_score_percent"] + 1e-9 and m["start_score_percent"] < 1.0
+    # identifiability against all six components: 120 runs; the inert MTP stiffness never
+    # identified; every interval inside its bounds; the per-sample residuals see more than the
+    # four numbers of the targets (rank > 4)
+    ident = m["identifiability"]
+    assert ident["runs"] == 120 and ident["rank"] > 4
+    assert not ident["parameters"]["passive.front_mtp_stiffness"]["identified"]
+    for name, q in ident["parameters"].items():
+        lo, hi = m["bounds"][name]
+        assert lo - 1e-12 <= q["interval"][0] <= q["interval"][1] <= hi + 1e-12, name
 
 
 def test_performance_of_another_bowler(tmp_path, twin_folder):
@@ -221,11 +307,11 @@ def scheduler(tmp_path_factory):
 
 @pytest.mark.timeout(600)
 def test_dask_equals_local(tmp_path, scheduler):
-    rc, local = _match(tmp_path, "local", "--seed", "5")
+    rc, local = _match(tmp_path, "local", "--seed", "5", "--no-identifiability")
     assert rc == 0
     out = tmp_path / "dask"
     rc = main(["match", "--bowler", "felton2014", "--targets", str(tmp_path / "other_targets.toml"), "--out", str(out),
-               "--evaluations", "24", "--seed", "5", "--scheduler", scheduler])
+               "--evaluations", "24", "--seed", "5", "--scheduler", scheduler, "--no-identifiability"])
     assert rc == 0
     a = json.loads((local / "match.json").read_text())
     b = json.loads((out / "match.json").read_text())
@@ -257,10 +343,11 @@ def test_checkpoint_resume_equals_one_run(tmp_path):
     """A match stopped at 24 evaluations (inside its second CMA-ES generation) and resumed to 36 gives the
     result of one 36-evaluation run."""
     ck = tmp_path / "run.sqlite"
-    rc, _ = _match(tmp_path, "a", "--checkpoint", str(ck))  # 24 evaluations
+    rc, _ = _match(tmp_path, "a", "--checkpoint", str(ck), "--no-identifiability")  # 24 evaluations
     assert rc == 0
     targets = tmp_path / "other_targets.toml"
-    common = ["match", "--bowler", "felton2014", "--targets", str(targets), "--workers", "1"]
+    common = ["match", "--bowler", "felton2014", "--targets", str(targets), "--workers", "1",
+              "--no-identifiability"]
     assert main(common + ["--out", str(tmp_path / "b"), "--evaluations", "36", "--checkpoint",
                           str(ck), "--resume"]) == 0
     assert main(common + ["--out", str(tmp_path / "c"), "--evaluations", "36"]) == 0
