@@ -110,3 +110,12 @@ def choice(tab: dict, key: str, options: tuple[str, ...], src: str | None, where
         raise InputError(src, _at(where, key),
                          "must be " + " or ".join(f'"{o}"' for o in options) + f", got {v!r}")
     return v
+
+
+def number_list(text: str, key: str) -> list[float]:
+    """A comma-separated list of numbers (a command-line option's value); ``key`` names the
+    option in the error."""
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise InputError(None, key, f"must be a comma-separated list of numbers, got {text!r}") from None

@@ -58,6 +58,7 @@ def test_trunk_reference_functions_are_the_kernels():
     from fastbowl.model.build import _TrunkReference
     from fastbowl.simulate import api
     from fastbowl.simulate.kernel import new_work
+    from fastbowl.simulate.observe import Observer, evaluate
 
     b = load_bowler("felton2014")
     model = build_model(b, "angle")
@@ -66,13 +67,13 @@ def test_trunk_reference_functions_are_the_kernels():
     ref = _TrunkReference(b["reference_trunk"], "test", (kd.f_a0, kd.f_a, kd.f_b, kd.f_omega,
                                                           kd.f_offset))
     w = new_work()
-    obs = api._Observer(model, sim)
+    obs = Observer(model, sim)
     y = api.initial_state(model, sim, w, obs)
     q3s = np.radians([30.0, 55.0, 80.0, 93.6, 100.0])
     fv_all, fd_all, fdd_all = ref.functions(q3s)
     for k, q3 in enumerate(q3s):
         y[2] = q3  # the trunk angle is the third free coordinate (toe x, toe y, trunk)
-        api._evaluate(obs, w, 0.0, y, np.full(6, np.nan), True)
+        evaluate(obs, w, 0.0, y, np.full(6, np.nan), True)
         fv, fd, fdd = ref.functions(q3)
         assert np.allclose(fv, w.fv, rtol=0, atol=1e-12)
         assert np.allclose(fd, w.fd, rtol=0, atol=1e-12)

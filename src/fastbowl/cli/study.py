@@ -68,15 +68,6 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _floats(text: str, key: str) -> list[float]:
-    from fastbowl.errors import InputError
-
-    try:
-        return [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise InputError(None, key, f"must be a comma-separated list of numbers, got {text!r}") from None
-
-
 def run(args) -> int:
     from fastbowl import __version__
     from fastbowl.errors import InputError

@@ -19,3 +19,9 @@ ACTIONS = _L.ACTIONS
 N_SEC = _L.N_SEC
 N_GEN = _L.N_GEN
 BOWLING_SHOULDER = _L.BOWLING_SHOULDER_GEN
+
+#: Default angle offset of each SEC generator (rad; the packed column THOFF unless a bowler file
+#: gives ``theta_offset``): F-form 0, E-form 2 pi (E = 2 pi - F); the shoulders are shifted by
+#: pi (flexor: AFSE - pi, extensor: 3 pi - AFSE), see docs/torque-model.md.
+_PI = 3.141592653589793
+GEN_OFFSET = (0.0, 2 * _PI, 0.0, 2 * _PI, 0.0, 2 * _PI, 0.0, 2 * _PI, -_PI, 3 * _PI, 0.0, 2 * _PI)

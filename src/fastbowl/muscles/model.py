@@ -33,7 +33,8 @@ from numba import njit
 from fastbowl.model import layout as _L
 from fastbowl.muscles.activation import activation_level
 from fastbowl.muscles.layout import (
-    ACTIONS, ANGLE_CODES, ANGLES, BOWLING_SHOULDER, GENERATORS, N_SEC, N_TAU, TAU_COORDS, TAU_JOINTS,
+    ACTIONS, ANGLE_CODES, ANGLES, BOWLING_SHOULDER, GEN_OFFSET, GENERATORS, N_SEC, N_TAU, TAU_COORDS,
+    TAU_JOINTS,
 )
 from fastbowl.muscles.passive import (
     ANK_NEUTRAL, RE_ANKLE, RE_HIP, RE_KNEE, bowling_elbow_torque, front_mtp_torque,
@@ -59,10 +60,6 @@ _SEC_ROWS = _L.GENERATOR_TABLE[:N_SEC]
 GEN_ANGLE = np.array([ANGLES.index(joint) for _, joint, _, _ in _SEC_ROWS], dtype=np.int64)
 #: +1: own angle = the Autolev 'F'-form angle (+ offset); -1: own angle = offset - that angle.
 GEN_SIGN = np.array([sign for _, _, _, sign in _SEC_ROWS])
-#: Default offsets (rad): F-form 0, E-form 2 pi (E = 2 pi - F); the shoulders are shifted by pi
-#: (flexor: AFSE - pi, extensor: 3 pi - AFSE), see docs/torque-model.md.
-GEN_OFFSET = np.array([0.0, TWO_PI, 0.0, TWO_PI, 0.0, TWO_PI, 0.0, TWO_PI,
-                       -PI, 3.0 * PI, 0.0, TWO_PI])
 #: tau_out index each generator acts on.
 GEN_TAU = np.array([TAU_JOINTS.index(joint) for _, joint, _, _ in _SEC_ROWS], dtype=np.int64)
 #: Sign of the generator torque on its coordinate: -d(own angle)/dq.

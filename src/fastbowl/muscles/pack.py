@@ -6,7 +6,7 @@ Schema (SI units; docs/torque-model.md has the full description):
   T0 (Nm), Tmax (Nm), omega_max, omega_c (rad/s), a_min (-), m, omega_1 (rad/s), k2 (1/rad^2),
   theta_opt (rad, in the generator's own angle), sec_stiffness (Nm/rad), source; optional
   k_ecc (-, default 4.3), omega_cc_min / omega_cc_max (rad/s, default -/+ omega_max),
-  theta_offset (rad, default from fastbowl.muscles.model.GEN_OFFSET), stand_in, reasoning.
+  theta_offset (rad, default from fastbowl.muscles.layout.GEN_OFFSET), stand_in, reasoning.
 - ``[torque.bowling_shoulder]``: max_torque (Nm, 71), source.
 - ``[torque.activations.<action>]`` for the 13 actions (layout.ACTIONS): a0, a1, ts1, tr1, a2, ts2,
   tr2 (ts2 = delay after ramp 1, s), source.
@@ -25,7 +25,7 @@ import numpy as np
 
 from fastbowl.errors import InputError
 from fastbowl.muscles.activation import ACT_NCOL, COLUMNS, check_activation_bounds
-from fastbowl.muscles.layout import ACTIONS, BOWLING_SHOULDER, GENERATORS
+from fastbowl.muscles.layout import ACTIONS, BOWLING_SHOULDER, GEN_OFFSET, GENERATORS
 from fastbowl.muscles.passive import (
     ANK_NEUTRAL, ANKLE_KEYS, EL_KD, EL_KS, EL_NAT, EL_P1, EL_P2, EL_P3, HIP_KEYS, KNEE_KEYS, MTP_K,
     MTP_Q0, PAS_N, RE_ANKLE, RE_HIP, RE_KNEE,
@@ -50,8 +50,6 @@ PASSIVE_BLOCKS = {"riener_edrich_ankle": (RE_ANKLE, ANKLE_KEYS),
 
 def pack_generators(table: dict, source: str | None = None) -> np.ndarray:
     """``gen`` float64[13, GEN_NCOL] from the ``[torque]`` table (rows: layout.ACTIONS)."""
-    from fastbowl.muscles.model import GEN_OFFSET
-
     gens = _table(table, "generators", source, "torque")
     unknown_keys(gens, set(GENERATORS), source, "torque.generators", "generator (joint action)")
     gen = np.zeros((len(ACTIONS), GEN_NCOL))

@@ -12,8 +12,8 @@ import math
 from fastbowl.report import figures, thesis
 from fastbowl.report.anim import animation_data, animation_html
 from fastbowl.report.folders import KNOWN_PNGS, OutputFolder
-from fastbowl.report.html import (NOT_RECORDED, beside, draw, esc, fmt, parameters_html,
-                                  penalties_html, png_figure, printed, table)
+from fastbowl.report.markup import (NOT_RECORDED, beside, draw, esc, fmt, parameters_html,
+                                    penalties_html, png_figure, printed, table)
 
 NOT_COMPUTED = '<span class="nr">not computed</span>'
 

@@ -1,9 +1,11 @@
-"""Simulation: the compiled core, the integrator and the Python entry point ``simulate``."""
+"""Simulation: the compiled core, the integrator, the prepared ``Simulator`` and ``simulate``."""
 
 from fastbowl.simulate.jitcache import ensure_fresh
 
 ensure_fresh()
 
-from fastbowl.simulate.api import SimulationResult, simulate  # noqa: E402
+from fastbowl.simulate.api import simulate  # noqa: E402
+from fastbowl.simulate.observe import SimulationResult  # noqa: E402
+from fastbowl.simulate.simulator import Simulator  # noqa: E402
 
-__all__ = ["SimulationResult", "simulate"]
+__all__ = ["SimulationResult", "Simulator", "simulate"]

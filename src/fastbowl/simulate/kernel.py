@@ -11,12 +11,11 @@
 All functions are numba-compiled; nothing symbolic and no Python objects in the hot path.
 """
 
-from fastbowl.simulate.free import (MAXNZ, FreeTables, _free_point_force, free_system,  # noqa: F401
-                                    free_tables, full_from_free)
+from fastbowl.simulate.free import (MAXNZ, FreeTables, free_system, free_tables,  # noqa: F401
+                                    full_from_free)
 from fastbowl.simulate.kinematics import (ANGLE_J, BALL_ALONG, BALL_PERP, J0, NA, NB, NF,  # noqa: F401
-                                          NP, NQ, TRUNK, Work, _fill_driven, _trunk_functions,
-                                          anatomical_angles, eval_driver, fill_driven, new_work,
-                                          trunk_functions)
+                                          NP, NQ, TRUNK, Work, anatomical_angles, eval_driver,
+                                          fill_driven, new_work, trunk_functions)
 from fastbowl.simulate.linalg import cholesky_solve, envelope_cholesky_solve  # noqa: F401
-from fastbowl.simulate.reference import (_point_force, assemble, driving_torques,  # noqa: F401
-                                         kinematics, reduce_system)
+from fastbowl.simulate.reference import (assemble, driving_torques, kinematics,  # noqa: F401
+                                         reduce_system)

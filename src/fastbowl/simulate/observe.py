@@ -1,25 +1,288 @@
-"""The summary observation of a run: the series the score functions and penalties read, sampled
-in compiled code (the kinematics and contact forces of each output sample,
-free.free_kinematics; no Python loop over the samples).
+"""The observation of a run: the summary (summary.json) and the time series of its output samples.
 
-``observe_summary`` returns a SimulationResult whose summary equals the full observation's
-(api._observe) and whose series are the subset listed in SUMMARY_SERIES; the full observation
-adds every point, the driving torques, energies and angular momentum.
+``observe_full`` evaluates every output sample in Python (every point, driving torques,
+energies, angular momentum): ``simulate()``'s result. ``observe_summary`` samples the series the
+score functions and penalties read in compiled code (the kinematics and contact forces of each
+output sample, free.free_kinematics; no Python loop over the samples); its summary equals the
+full observation's and its series are the subset listed in SUMMARY_SERIES.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numba import njit
 
+from fastbowl import __version__
 from fastbowl.bowler import JOINTS
+from fastbowl.forces import contact_energy, grip_energy, spring_energy
+from fastbowl.model import Model
 from fastbowl.model import layout as L
+from fastbowl.muscles.activation import activation_level
+from fastbowl.muscles.layout import ACTIONS
 from fastbowl.muscles.layout import ANGLES as MUSCLE_ANGLE_ORDER
 from fastbowl.simulate import integrator as I
 from fastbowl.simulate.free import free_kinematics
-from fastbowl.simulate.kernel import NQ, TRUNK, anatomical_angles
+from fastbowl.simulate.kernel import (NQ, TRUNK, anatomical_angles, free_system, free_tables,
+                                      full_from_free)
+from fastbowl.simulate.penalties import penalties
+
+STATUS_TEXT = {I.RELEASED: "ok", I.NO_RELEASE: "ok", I.DIVERGED_NONFINITE: "diverged",
+               I.DIVERGED_STEP: "diverged", I.DIVERGED_STEPS: "diverged", I.DIVERGED_SOLVE: "diverged"}
+STATUS_REASON = {I.RELEASED: "ball released", I.NO_RELEASE: "reached max_time without release",
+                 I.DIVERGED_NONFINITE: "non-finite state", I.DIVERGED_STEP: "step size collapsed",
+                 I.DIVERGED_STEPS: "too many steps", I.DIVERGED_SOLVE: "mass matrix not positive definite"}
+
+
+@dataclass
+class SimulationResult:
+    """Time series and summary of one simulation. Arrays are indexed by output sample.
+
+    time (n,) s from the start (front foot contact); q, u (n, 33) full coordinates/speeds (SI,
+    rad); points / velocities: name -> (n, 2) m, m/s (x = run-up direction, y = up); grf:
+    "front_toe" ... "back_heel", "front_total", "back_total" -> (n, 2) N; joint_angles:
+    anatomical, rad (n,); joint_torques: generalised torque at each joint coordinate, Nm (n,)
+    (the driving torque for driven joints); energy: name -> (n,) J.
+    """
+
+    time: np.ndarray
+    q: np.ndarray
+    u: np.ndarray
+    points: dict[str, np.ndarray]
+    velocities: dict[str, np.ndarray]
+    grf: dict[str, np.ndarray]
+    joint_angles: dict[str, np.ndarray]
+    joint_torques: dict[str, np.ndarray]
+    energy: dict[str, np.ndarray]
+    angular_momentum: np.ndarray
+    release_time: float | None
+    summary: dict[str, Any]
+    model: Model = field(repr=False)
+    mode: str = "torque"
+    free: tuple[str, ...] = ()
+    driven: tuple[str, ...] = ()
+    activations: dict[str, np.ndarray] | None = None
+
+
+class Observer:
+    """Evaluates states for the output on the compiled code the integration already has: the
+    right-hand side (free path) for the accelerations, free_system with every coordinate free
+    for the full M and F (driving torques, kinetic energy) -- no further JIT compilation.
+
+    In torque mode the right-hand side includes the torque generators and passive torques, so the
+    output's joint torques are the net torques that moved the joints."""
+
+    def __init__(self, model, sim):
+        self.kd = model.kd
+        self.ft = free_tables(model.kd, sim.free, sim.driven)
+        self._ft_all = None
+        self.sim = sim
+        self.muscles = I.muscles_arg(sim)
+        self.dydt = np.zeros(I.n_states(sim))
+
+    @property
+    def ft_all(self):
+        # built on first use: a run without time series (observe=False) never needs it
+        if self._ft_all is None:
+            self._ft_all = free_tables(self.kd, np.arange(NQ), np.zeros(0, np.int64))
+        return self._ft_all
+
+
+def evaluate(obs, w, t, y, x0, ball_on):
+    """One right-hand side at the state: leaves w filled (kinematics, contact forces, joint
+    torques, anatomical angles) and obs.dydt."""
+    y = np.ascontiguousarray(y, dtype=float)
+    x0 = np.ascontiguousarray(x0, dtype=float)
+    I.rhs(obs.ft, obs.sim, w, float(t), y, x0, bool(ball_on), obs.dydt, 0.0, obs.muscles)
+
+
+def _sample(obs, sim, w, t, y, x0, ball_on):
+    """Evaluate everything at one state; returns (M, F, udot_full, tau_driven) and leaves w filled
+    (kinematics at the state, contact forces, joint torques)."""
+    evaluate(obs, w, t, y, x0, ball_on)
+    nf = sim.free.shape[0]
+    udot = w.adrv.copy()
+    udot[sim.free] = obs.dydt[nf:2 * nf]
+    for c in sim.driven:
+        udot[c] = w.adrv[c] + w.cdrv[c] * udot[TRUNK]
+    free_system(obs.ft_all, w, x0, bool(ball_on), sim.contact_on)
+    M, F = full_from_free(obs.ft_all, w)
+    tau_d = M[sim.driven] @ udot - F[sim.driven]
+    return M, F, udot, tau_d
+
+
+def observe_full(model, sim, w, times, ys, x0s, balls, info, mode, y0, full, obs):
+    """The full observation of a run (``Simulator.run(observe="full")``, ``simulate()``): every
+    point, the driving torques, energies and angular momentum at each output sample (a Python
+    loop over the samples; ``full`` False: the summary only)."""
+    kd = model.kd
+    n = times.size
+    mass = kd.body_mass
+    M_tot = mass.sum()
+    q = np.zeros((n, NQ))
+    u = np.zeros((n, NQ))
+    pts = {name: np.zeros((n, 2)) for name, _ in L.PUBLIC_POINTS}
+    vel = {name: np.zeros((n, 2)) for name, _ in L.PUBLIC_POINTS}
+    pts["com"] = np.zeros((n, 2))
+    vel["com"] = np.zeros((n, 2))
+    grf = {f"{foot}_{pt}": np.zeros((n, 2)) for _, foot, pt in L.CONTACTS}
+    angles = {j: np.zeros(n) for j in JOINTS}
+    angles["trunk"] = np.zeros(n)
+    torques = {j: np.zeros(n) for j in JOINTS}
+    energy = {k: np.zeros(n) for k in ("kinetic", "gravity", "wobbling_springs", "ball_spring",
+                                       "contact_springs", "total")}
+    hmom = np.zeros(n)
+    driven_names = [L.COORDS[c] for c in sim.driven]
+    for i in range(n if full else 0):
+        Mf, Ff, udot, tau_d = _sample(obs, sim, w, times[i], ys[i], x0s[i], bool(balls[i]))
+        q[i] = w.q
+        u[i] = w.u
+        for name, p in L.PUBLIC_POINTS:
+            pts[name][i] = w.pos[p]
+            vel[name][i] = w.vel[p]
+        bp = kd.body_point
+        pts["com"][i] = (mass[:, None] * w.pos[bp]).sum(0) / M_tot
+        vel["com"][i] = (mass[:, None] * w.vel[bp]).sum(0) / M_tot
+        for k, (_, foot, pt) in enumerate(L.CONTACTS):
+            grf[f"{foot}_{pt}"][i] = w.grf[k]
+        fvals = {"ARE": w.fv[L.FI["ARE"]], "ASE": w.fv[L.FI["ASE"]]}
+        for j in JOINTS:
+            f = L.ANATOMICAL[j][2]
+            a = L.anatomical_angle(j, w.q[L.CI[j]], fvals[f] if f else 0.0)
+            angles[j][i] = a % (2 * math.pi) if f else a
+        angles["trunk"][i] = w.q[TRUNK]
+        for j in JOINTS:
+            torques[j][i] = w.tau[JOINTS.index(j)]
+        for a, c in enumerate(sim.driven):
+            torques[L.COORDS[c]][i] = tau_d[a]
+        ke = 0.5 * w.u @ Mf @ w.u
+        pe = -kd.gravity * (mass * w.pos[bp, 1]).sum()
+        ws = 0.0
+        for s_ in range(kd.spring_p.shape[0]):
+            rx, ry = w.pos[kd.spring_w[s_]] - w.pos[kd.spring_p[s_]]
+            ws += spring_energy(kd.spring_k[s_], rx, ry)
+        bs = 0.0
+        if balls[i]:
+            bs = grip_energy(kd.ball_k, kd.ball_q0, w.q[L.CI["ball_along"]], w.q[L.CI["ball_perp"]])
+        cs = 0.0
+        if sim.contact_on:
+            for k in range(L.N_CONTACT):
+                cs += contact_energy(kd.contact_par[k, 0], kd.contact_par[k, 1],
+                                     w.pos[kd.contact_pt[k], 1])
+        energy["kinetic"][i] = ke
+        energy["gravity"][i] = pe
+        energy["wobbling_springs"][i] = ws
+        energy["ball_spring"][i] = bs
+        energy["contact_springs"][i] = cs
+        energy["total"][i] = ke + pe + ws + bs + cs
+        # angular momentum about the whole-body COM (z component)
+        rc = pts["com"][i]
+        vc = vel["com"][i]
+        h = 0.0
+        for bidx in range(mass.shape[0]):
+            p = bp[bidx]
+            dx, dy = w.pos[p] - rc
+            dvx, dvy = w.vel[p] - vc
+            h += mass[bidx] * (dx * dvy - dy * dvx)
+            ka = kd.body_angle[bidx]
+            if ka >= 0:
+                h += kd.body_inertia[bidx] * w.thd[ka]
+        hmom[i] = h
+    grf["front_total"] = grf["front_toe"] + grf["front_mtp"] + grf["front_heel"]
+    grf["back_total"] = grf["back_toe"] + grf["back_mtp"] + grf["back_heel"]
+
+    summary = run_summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs)
+    res = SimulationResult(
+        time=times, q=q, u=u, points=pts, velocities=vel, grf=grf, joint_angles=angles,
+        joint_torques=torques, energy=energy, angular_momentum=hmom,
+        release_time=info["t_release"], summary=summary, model=model, mode=mode,
+        free=tuple(L.COORDS[c] for c in sim.free), driven=tuple(driven_names))
+    if full and n:
+        t_end = info["t_release"] if info["t_release"] is not None else info["t_end"]
+        summary["penalties"] = penalties(res, t_end)
+        summary["penalties_incurred"] = any(v > 0 for v in summary["penalties"].values())
+        if sim.muscles_on:
+            res.activations = _activations(sim, times)
+    return res
+
+
+def _activations(sim, times):
+    return {a: np.array([activation_level(float(t), sim.act[i]) for t in times])
+            for i, a in enumerate(ACTIONS)}
+
+
+def run_summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs, compiled_kinematics=False):
+    """The run's summary.json (without the penalties, which the observations add)."""
+    kd = model.kd
+    nf = sim.free.shape[0]
+    mass = kd.body_mass
+    M_tot = mass.sum()
+    status = info["status"]
+    released = info["t_release"] is not None
+    t_end = info["t_release"] if released else info["t_end"]
+    y_end = info["y_release"] if released else (ys[-1] if len(ys) else y0)
+    # state at FFC and at release (or at the end): COM and ball velocity (one compiled call),
+    # impulse (quadrature states)
+    ok = bool(np.all(np.isfinite(y_end)))
+    com, p_ball, v_ball = state_kinematics(obs, sim, w, [0.0, t_end], [y0, y_end if ok else y0],
+                                           compiled_kinematics)
+    v_ffc = com[0, 2:4]
+    if ok:
+        v_end, p_ball, v_ball = com[1, 2:4], p_ball[1], v_ball[1]
+    else:
+        v_end = np.full(2, np.nan)
+        v_ball = np.full(2, np.nan)
+        p_ball = np.full(2, np.nan)
+    ground = float(model.bowler["release"].get("ground_height", 0.0))
+    landing = (float(I.landing_distance(p_ball[0], p_ball[1], v_ball[0], v_ball[1], ground,
+                                        -kd.gravity)) if released else None)
+    imp_front = y_end[2 * nf: 2 * nf + 2] - y0[2 * nf: 2 * nf + 2]
+    imp_back = y_end[2 * nf + 2: 2 * nf + 4] - y0[2 * nf + 2: 2 * nf + 4]
+    net = imp_front + imp_back + np.array([0.0, M_tot * kd.gravity * t_end])
+    if len(times):
+        upto = times <= t_end + 1e-12
+        ft = grf["front_total"][upto]
+        peak = [float(ft[:, 0].max(initial=0.0)) if abs(ft[:, 0].max(initial=0.0)) >= abs(ft[:, 0].min(initial=0.0)) else float(ft[:, 0].min(initial=0.0)),
+                float(ft[:, 1].max(initial=0.0))]
+    else:
+        peak = [float("nan"), float("nan")]
+    speed = float(np.hypot(*v_ball)) if released else None
+    return {
+        "fastbowl_version": __version__,
+        "bowler": model.name,
+        "mode": mode,
+        "status": STATUS_TEXT[status],
+        "status_reason": STATUS_REASON[status],
+        "diverged_at_s": None if STATUS_TEXT[status] == "ok" else info["t_end"],
+        "released": released,
+        "ball_release_speed_mps": speed,
+        "ball_release_velocity_mps": v_ball.tolist() if released else None,
+        "ball_release_position_m": p_ball.tolist() if released else None,
+        "ball_release_angle_deg": (float(np.degrees(np.arctan2(v_ball[1], v_ball[0])))
+                                   if released else None),
+        "landing_distance_m": landing,
+        "release_time_s": info["t_release"],
+        "end_time_s": info["t_end"],
+        "com_velocity_ffc_mps": v_ffc.tolist(),
+        "com_velocity_release_mps": v_end.tolist() if released else None,
+        "com_velocity_end_mps": v_end.tolist(),
+        "impulse_Ns": imp_front.tolist(),
+        "back_foot_impulse_Ns": imp_back.tolist(),
+        "net_impulse_Ns": net.tolist(),
+        "peak_grf_N": peak,
+        "penalties": {},
+        "foot_bounces": int(sum(info["bounces"][:3])),
+        "rhs_evaluations": info["n_rhs"],
+        "steps": info["n_steps"],
+        "rejected_steps": info["n_rejected"],
+        "integrator": info["method"],
+        "wall_time_s": info["wall"],
+        "total_mass_kg": float(M_tot),
+    }
+
 
 #: public points whose position and velocity the summary observation keeps (+ "com")
 SUMMARY_POINTS = ("front_ankle", "ball", "bowling_wrist")
@@ -92,8 +355,6 @@ def state_kinematics(obs, sim, w, times, ys, compiled: bool = True):
     k = times.size
     ib = SUMMARY_POINTS.index("ball")
     if not compiled:
-        from fastbowl.simulate.api import _evaluate
-
         kd = obs.ft
         masses = kd.body_f[:, 0].tolist()
         bpts = kd.body_i[:, 0].tolist()
@@ -105,7 +366,7 @@ def state_kinematics(obs, sim, w, times, ys, compiled: bool = True):
         vel = np.zeros((k, 2))
         x0 = np.full(6, np.nan)
         for i in range(k):
-            _evaluate(obs, w, times[i], ys[i], x0, True)
+            evaluate(obs, w, times[i], ys[i], x0, True)
             wp = w.pos.tolist()
             wv = w.vel.tolist()
             cx = cy = vx = vy = 0.0
@@ -131,9 +392,6 @@ def state_kinematics(obs, sim, w, times, ys, compiled: bool = True):
 def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
                     with_series: bool = True):
     """Summary, penalty quantities and the SUMMARY_SERIES of a run (see the module docstring)."""
-    from fastbowl.simulate.api import SimulationResult, _summary
-    from fastbowl.simulate.penalties import penalties
-
     n = times.size
     q = np.zeros((n, NQ))
     u = np.zeros((n, NQ))
@@ -158,8 +416,8 @@ def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
         angles[name] = a % (2 * math.pi) if name in _WRAPPED else a
     angles = {j: angles[j] for j in JOINTS}
     angles["trunk"] = q[:, TRUNK].copy()
-    summary = _summary(model, sim, w, info, times, ys, y0, velocities, grf, mode, obs,
-                       compiled_kinematics=True)
+    summary = run_summary(model, sim, w, info, times, ys, y0, velocities, grf, mode, obs,
+                          compiled_kinematics=True)
     res = SimulationResult(
         time=times, q=q, u=u, points=points, velocities=velocities, grf=grf,
         joint_angles=angles, joint_torques={}, energy={}, angular_momentum=np.zeros(0),

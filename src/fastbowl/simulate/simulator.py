@@ -51,13 +51,15 @@ import numpy as np
 
 from fastbowl.bowler import TORQUE_JOINTS, Bowler, load_bowler
 from fastbowl.errors import InputError
-from fastbowl.model import build_model
+from fastbowl.model import Model, build_model
 from fastbowl.model import layout as L
 from fastbowl.muscles import torque_surface as TS
 from fastbowl.muscles.layout import ACTIONS
+from fastbowl.muscles.model import initial_cc_angles
+from fastbowl.muscles.pack import pack_activations, pack_generators, pack_passive
 from fastbowl.simulate import integrator as I
-from fastbowl.simulate.kernel import NQ, new_work
-from fastbowl.simulate.observe import observe_summary
+from fastbowl.simulate.kernel import NQ, TRUNK, new_work
+from fastbowl.simulate.observe import Observer, evaluate, observe_full, observe_summary
 from fastbowl.simulate.tableaus import METHODS
 
 ACT_COLUMNS = ("a0", "a1", "ts1", "tr1", "a2", "ts2", "tr2")
@@ -95,6 +97,144 @@ def _array(value, shape, name) -> np.ndarray:
     return a
 
 
+# Default error tolerances (docs/simulator.md, "Tolerance"): chosen from the errors measured against
+# rtol 1e-11 references on the built-in bowler's reference runs, not the thesis's Kutta-Merson
+# setting (rel 1e-7, abs 1e-8): at 1e-5 / 1e-6 the ball speed is within 1e-5 m/s (angle mode) and
+# 6e-5 m/s (torque mode, the reference's own uncertainty), the net impulse within 1.3e-4 / 1.5e-3
+# N s, for 1/2.7 (angle) and 1/2 (torque) of the right-hand sides.
+RTOL = 1e-5
+ATOL = 1e-6
+
+
+
+def initial_state(model: Model, sim: I.SimConfig, w, obs=None, offsets=None) -> np.ndarray:
+    """State vector at t = 0 from the bowler's [initial] table (COM velocity solved for u1, u2).
+
+    ``obs``: the run's Observer, if it has one (saves building its tables again). ``offsets``:
+    float64[N_IC] added to the initial values, in the layout of simulator.IC_NAMES (COM velocity,
+    trunk angle and rate, then each torque-driven joint's anatomical angle and rate).
+    """
+    obs = obs if obs is not None else Observer(model, sim)
+    b = model.bowler
+    ini = b["initial"]
+    joints = ini.get("joints", {})
+    nf = sim.free.shape[0]
+    off = np.zeros(N_IC) if offsets is None else np.asarray(offsets, dtype=float)
+    y = np.zeros(I.n_states(sim))
+    q = np.zeros(NQ)
+    u = np.zeros(NQ)
+    q[0], q[1] = ini["front_toe"]
+    q[TRUNK] = ini["trunk_angle"] + off[2]
+    u[TRUNK] = ini["trunk_angular_velocity"] + off[3]
+    q[L.CI["ball_along"]] = model.kd.ball_q0
+    free = set(int(c) for c in sim.free)
+    for j, name in enumerate(TORQUE_JOINTS):
+        da, dv = off[4 + 2 * j], off[5 + 2 * j]
+        if (da or dv) and L.CI[name] not in free:
+            raise InputError(b.path, f"initial.joints.{name}",
+                             "an initial-condition offset was given for a driven joint")
+    for c in sim.free[L.N_ALWAYS_FREE <= sim.free]:
+        name = L.COORDS[c]
+        if name not in joints:
+            raise InputError(b.path, f"initial.joints.{name}",
+                             "missing: this joint is free (torque-driven) and needs an initial angle")
+        j = TORQUE_JOINTS.index(name)
+        sign = L.ANATOMICAL_TO_Q[name][0]
+        q[c] = joints[name]["angle"] + sign * off[4 + 2 * j]
+        u[c] = joints[name]["velocity"] + sign * off[5 + 2 * j]
+    for a, c in enumerate(sim.free):
+        y[a] = q[c]
+        y[nf + a] = u[c]
+    # COM velocity with u1 = u2 = 0, then translate (every point moves with P1)
+    vcom = com_velocity(model, sim, w, 0.0, y, obs)
+    vx, vy = ini["com_velocity"]
+    y[nf + 0] = vx + off[0] - vcom[0]
+    y[nf + 1] = vy + off[1] - vcom[1]
+    if sim.muscles_on:
+        # com_velocity's right-hand side left the anatomical angles and rates at the state in
+        # w.ang, w.angvel (its torque generators read them; the CC angles, still 0 here, do not
+        # enter them, nor do the root speeds u1, u2 set since): the integration's compiled code,
+        # no separate kernel to compile
+        c0 = 2 * nf + I.N_IMPULSE
+        y[c0:c0 + 12] = initial_cc_angles(w.ang.copy(), w.angvel.copy(), sim.gen, sim.act)
+    return y
+
+
+def com_velocity(model, sim, w, t, y, obs=None):
+    obs = obs if obs is not None else Observer(model, sim)
+    evaluate(obs, w, t, y, np.full(6, np.nan), True)
+    kd = model.kd
+    v = (kd.body_mass[:, None] * w.vel[kd.body_point]).sum(axis=0) / kd.body_mass.sum()
+    return v
+
+
+def muscle_arrays(bowler: Bowler, activations: dict | None = None, allow_out_of_bounds=False):
+    """Packed generator, activation and passive arrays of the bowler's [torque] section.
+
+    ``activations`` ({action: {a0, a1, ts1, tr1, a2, ts2, tr2}}) replaces the file's profiles.
+    """
+    table = dict(bowler["torque"])
+    if activations is not None:
+        table["activations"] = activations
+    gen = pack_generators(table, bowler.path)
+    act = pack_activations(table, bowler.path, allow_out_of_bounds=allow_out_of_bounds)
+    pas = pack_passive(table, bowler.path)
+    return gen, act, pas
+
+
+def _cc_activation(bowler: Bowler) -> bool:
+    v = bowler["torque"].get("differential_activation_velocity", "contractile")
+    if v not in ("joint", "contractile"):
+        raise InputError(bowler.path, "torque.differential_activation_velocity",
+                         f'must be "joint" or "contractile", got {v!r}')
+    return v == "contractile"
+
+
+def make_config(model: Model, mode: str, torques: np.ndarray | None, contact: bool,
+                release: bool = True, muscles: bool | None = None,
+                activations: dict | None = None, allow_out_of_bounds: bool = False) -> I.SimConfig:
+    driven = [L.CI[n] for n in model.driver_joints]
+    free = [c for c in range(NQ) if c not in driven]
+    if muscles is None:
+        muscles = mode == "torque" and "torque" in model.bowler.data
+    if muscles and "torque" not in model.bowler.data:
+        raise InputError(model.bowler.path, "torque", "missing table: the torque-driven joints need "
+                         "torque generators (or pass joint torques instead)")
+    if muscles:
+        gen, act, pas = muscle_arrays(model.bowler, activations, allow_out_of_bounds)
+        ini = model.bowler["initial"].get("joints", {})
+        if "front_mtp" in ini and "front_mtp_rest_q21" not in model.bowler["torque"].get("passive", {}):
+            pas[1] = ini["front_mtp"]["angle"]  # the MTP spring holds the initial angle (6.3.2)
+    else:
+        gen, act, pas = np.zeros((13, 24)), np.zeros((13, 7)), np.zeros(34)
+    if torques is None:
+        tau_t = np.zeros(1)
+        tau_v = np.zeros((1, 13))
+    else:
+        torques = np.asarray(torques, dtype=float)
+        tau_t = np.ascontiguousarray(torques[:, 0])
+        tau_v = np.ascontiguousarray(torques[:, 1:14])
+    rule, rpar = release_rule(model.bowler)
+    return I.SimConfig(np.array(free, np.int64), np.array(driven, np.int64), bool(contact),
+                       tau_t, tau_v, rule, rpar, bool(release),
+                       12 if muscles else 0, bool(muscles), gen, act, pas,
+                       _cc_activation(model.bowler) if muscles else False)
+
+
+def release_rule(bowler: Bowler) -> tuple[int, np.ndarray]:
+    """The bowler's [release] rule as the integrator's data: (rule code, parameters)."""
+    rel = bowler["release"]
+    par = np.zeros(I.N_RELEASE_PAR)
+    rule = rel.get("rule", "shoulder_angle")
+    if rule == "landing_distance":
+        par[0] = float(rel["landing_distance"])
+        par[1] = float(rel.get("ground_height", 0.0))
+        par[2] = -float(bowler["gravity"]["g"])
+    else:
+        par[0] = float(rel["shoulder_angle"])
+    return I.RELEASE_RULES[rule], par
+
+
 class Simulator:
     """A bowler's model prepared for many runs (see the module docstring for the run arrays).
 
@@ -109,8 +249,6 @@ class Simulator:
                  torques: np.ndarray | None = None, contact: bool = True, release: bool = True,
                  hmax: float = 1e-3, max_steps: int = 2_000_000, muscles: bool | None = None,
                  activations: dict | None = None, allow_out_of_bounds: bool = False):
-        from fastbowl.simulate import api
-
         b = _as_bowler(bowler)
         if mode not in ("angle", "torque"):
             raise InputError(None, "mode", f"unknown mode {mode!r} (angle or torque)")
@@ -132,12 +270,10 @@ class Simulator:
 
     # ---- preparation (once) ------------------------------------------------------------------
     def _prepare(self):
-        from fastbowl.simulate import api
-
         o = self.options
         b = self.bowler
         self.model = build_model(b, self.mode)
-        self.config = api.make_config(self.model, self.mode, o["torques"], o["contact"],
+        self.config = make_config(self.model, self.mode, o["torques"], o["contact"],
                                       o["release"], o["muscles"], o["activations"],
                                       o["allow_out_of_bounds"])
         method = o["method"]
@@ -150,10 +286,10 @@ class Simulator:
         self.method = method
         self.tableau = METHODS[method]()
         self.work = new_work()
-        self.observer = api._Observer(self.model, self.config)
+        self.observer = Observer(self.model, self.config)
         t_max = float(b["release"]["max_time"] if o["t_max"] is None else o["t_max"])
-        rtol = api.RTOL if o["rtol"] is None else float(o["rtol"])
-        atol = api.ATOL if o["atol"] is None else float(o["atol"])
+        rtol = RTOL if o["rtol"] is None else float(o["rtol"])
+        atol = ATOL if o["atol"] is None else float(o["atol"])
         h0 = 1e-5 if self.tableau.adaptive else o["hmax"]
         self.settings = I.Settings(t_max, rtol, atol, float(h0), float(o["hmax"]),
                                    int(o["max_steps"]), float(o["after_release_s"]))
@@ -260,10 +396,8 @@ class Simulator:
 
     def initial_state(self, initial=None) -> np.ndarray:
         """The state vector at FFC with the ``initial`` offsets (IC_NAMES layout)."""
-        from fastbowl.simulate import api
-
         off = None if initial is None else _array(initial, (N_IC,), "initial")
-        return api.initial_state(self.model, self.config, self.work, self.observer, off)
+        return initial_state(self.model, self.config, self.work, self.observer, off)
 
     # ---- a run ---------------------------------------------------------------------------------
     def run(self, *, activations=None, initial=None, trunk_shift=None, contact=None,
@@ -273,8 +407,6 @@ class Simulator:
 
         Returns a ``SimulationResult``; its ``summary`` is ``fastbowl simulate``'s summary.json.
         """
-        from fastbowl.simulate import api
-
         if observe not in ("full", "summary", "none"):
             raise InputError(None, "observe", f"must be full, summary or none, got {observe!r}")
         sim = self._set_parameters(activations, trunk_shift, contact, wobbling, ball_distance,
@@ -301,7 +433,7 @@ class Simulator:
         x0s = out.x0[:n_out].copy()
         balls = out.ball[:n_out].copy()
         if observe == "full":
-            return api._observe(self.model, sim, self.work, times, ys, x0s, balls, info,
+            return observe_full(self.model, sim, self.work, times, ys, x0s, balls, info,
                                 self.mode, y0, True, obs)
         return observe_summary(self.model, sim, self.work, times, ys, x0s, balls, info,
                                self.mode, y0, obs, with_series=observe == "summary")

@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from fastbowl.errors import InputError
+from fastbowl.schema import number_list
 from fastbowl.studies import questions as Q
 from fastbowl.studies.sampling import evaluate_points
 
@@ -50,19 +51,13 @@ def _initial_conditions(ctx, args, samples, common):
 
 
 def _noise_levels(args):
-    sds = sorted(set(Q_ms / 1000.0 for Q_ms in _floats(args.timing_sd_ms)))
+    sds = sorted(set(Q_ms / 1000.0 for Q_ms in number_list(args.timing_sd_ms, "--timing-sd-ms")))
     if any(s < 0 for s in sds):
         raise InputError(None, "--timing-sd-ms", "SDs must be >= 0")
     if args.level_sd < 0:
         raise InputError(None, "--level-sd", "must be >= 0")
     main = max([s for s in sds if s <= 0.005 + 1e-12] or sds[:1])
     return sds, main
-
-
-def _floats(text):
-    from fastbowl.cli.study import _floats as f
-
-    return f(text, "--timing-sd-ms")
 
 
 def _optimised_bowler(path):
@@ -289,7 +284,7 @@ def _com_direction(ctx, args, common):
     v0 = ctx.bowler["initial"]["com_velocity"]
     a0 = math.degrees(math.atan2(v0[1], v0[0]))
     if args.directions_deg:
-        angles = _floats(args.directions_deg)
+        angles = number_list(args.directions_deg, "--directions-deg")
     else:
         angles = [a0 + d for d in np.arange(-10.0, 10.01, 2.5)]
     X = Q.com_direction_offsets(v0, angles)
@@ -349,7 +344,7 @@ def joint_actions() -> dict[str, list[int]]:
 def _strength(ctx, args, common):
     from fastbowl.studies.optimisation import BallSpeedScore
 
-    scales = _floats_key(args.scales, "--scales")
+    scales = number_list(args.scales, "--scales")
     if not scales or any(not 0.5 <= v <= 1.5 for v in scales):
         raise InputError(None, "--scales", "each scale must be in [0.5, 1.5]")
     cons, table = _technique(ctx)
@@ -399,7 +394,3 @@ def _strength(ctx, args, common):
             "evaluations": evaluations, "runs": evaluations, "headline": head}
 
 
-def _floats_key(text, key):
-    from fastbowl.cli.study import _floats as f
-
-    return f(text, key)
