@@ -7,7 +7,9 @@ set_state: free q, u into the full vectors, the trunk functions and the driven j
 muscle_torques: anatomical angles, the 12 CC solves, the bowling-shoulder extensor and the
 passive torques; free_system: kinematics, contact/spring/grip forces, M_r and F_r;
 solve: the envelope Cholesky solve (free_system_and_solve minus free_system); rhs: the whole
-right-hand side (integrator.rhs).
+right-hand side (integrator.rhs), an explicit evaluation; rhs_stage: the same as an implicit
+stage of the IMEX pair (hg > 0: the CC stage solves and the implicit grip stage), and
+grip_stage: what the grip stage adds (rhs_stage minus the same stage with the grip explicit).
 """
 
 from __future__ import annotations
@@ -52,9 +54,9 @@ def _system_solve(kd, sim, w, x0, n):
 
 
 @njit
-def _rhs(kd, sim, w, y, x0, dy, n, muscles):
+def _rhs(kd, sim, w, y, x0, dy, n, muscles, hg):
     for _ in range(n):
-        I.rhs(kd, sim, w, 0.01, y, x0, True, dy, 0.0, muscles)
+        I.rhs(kd, sim, w, 0.01, y, x0, True, dy, hg, muscles)
 
 
 def main() -> None:
@@ -71,12 +73,15 @@ def main() -> None:
     dy = np.zeros_like(y)
     mus = sim.observer.muscles
     I.rhs(kd, cfg, w, 0.01, y, x0, True, dy, 0.0, mus)  # w at the state
+    grip = cfg._replace(grip_implicit=False) if hasattr(cfg, "grip_implicit") else cfg
     parts = {
         "set_state": lambda n: _set_state(kd, cfg, w, y, n),
         "muscle_torques": lambda n: _muscles(kd, cfg, w, y, n),
         "free_system": lambda n: _free_system(kd, cfg, w, x0, n),
         "free_system_and_solve": lambda n: _system_solve(kd, cfg, w, x0, n),
-        "rhs": lambda n: _rhs(kd, cfg, w, y, x0, dy, n, mus),
+        "rhs": lambda n: _rhs(kd, cfg, w, y, x0, dy, n, mus, 0.0),
+        "rhs_stage": lambda n: _rhs(kd, cfg, w, y, x0, dy, n, mus, 1e-4),
+        "rhs_stage_grip_explicit": lambda n: _rhs(kd, grip, w, y, x0, dy, n, mus, 1e-4),
     }
     out = {}
     for name, f in parts.items():
@@ -88,6 +93,7 @@ def main() -> None:
             cpu.append((time.process_time() - c0) / args.calls * 1e6)
         out[name + "_us_cpu"] = round(statistics.median(cpu), 3)
     out["solve_us_cpu"] = round(out["free_system_and_solve_us_cpu"] - out["free_system_us_cpu"], 3)
+    out["grip_stage_us_cpu"] = round(out["rhs_stage_us_cpu"] - out["rhs_stage_grip_explicit_us_cpu"], 3)
     out["load_1min"] = round(os.getloadavg()[0], 2)
     print(json.dumps(out, indent=2))
 

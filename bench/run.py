@@ -3,7 +3,8 @@
     python bench/run.py [--runs 20]
 
 rhs_us: one right-hand side (kinematics, forces, mass matrix, reduction, solve) of the
-torque-driven model with its muscles, warm. simulate_angle_ms / simulate_torque_ms: one
+torque-driven model with its muscles, warm; rhs_stage_us: the same as an implicit stage of the
+IMEX pair (hg > 0: the CC stage solves and the implicit grip stage, free.grip_stage). simulate_angle_ms / simulate_torque_ms: one
 reference simulation from front foot contact to ball release (both modes release when the bowling
 shoulder reaches the bowler's release angle; torque mode is the matched trial, Appendix 11
 activations), integration only; the built-in bowler holds its front MTP locked (README), and
@@ -18,8 +19,10 @@ steadier one; ``load_1min`` gives the 1-minute load average at the start of each
     python bench/run.py --fresh-jit
 
 also measures the first ``fastbowl simulate`` (torque, the CLI's default) after a fresh install:
-every ``*.nbi``/``*.nbc`` under src/fastbowl and the kernel stamp deleted first (wall and the
-child's user + system CPU), before the other figures (which then compile what they use).
+every ``*.nbi``/``*.nbc`` under src/fastbowl and the kernel stamp deleted first, in a fresh
+interpreter (``first_run_s``: wall; ``first_run_s_cpu``: the child's user + system CPU; the
+same figures also as ``fresh_install_first_simulate_s`` / ``_cpu_s``), before the other figures
+(which then compile what they use).
 
     python bench/run.py --baseline PATH [--fresh-jit]
 
@@ -69,19 +72,22 @@ def _rhs_us(n_calls: int, repeats: int):
         x0 = np.full(6, np.nan)
 
         @njit
-        def loop(kd, sim, w, y, x0, dy, n, muscles):
+        def loop(kd, sim, w, y, x0, dy, n, muscles, hg):
             for _ in range(n):
-                I.rhs(kd, sim, w, 0.01, y, x0, True, dy, 0.0, muscles)
+                I.rhs(kd, sim, w, 0.01, y, x0, True, dy, hg, muscles)
 
         muscles = I.muscles_arg(sim)
-        loop(ft, sim, w, y, x0, dy, 10, muscles)
-        wall, cpu = [], []
-        for _ in range(repeats):
-            t0, c0 = time.perf_counter(), time.process_time()
-            loop(ft, sim, w, y, x0, dy, n_calls, muscles)
-            wall.append((time.perf_counter() - t0) / n_calls * 1e6)
-            cpu.append((time.process_time() - c0) / n_calls * 1e6)
-        out[mode] = (statistics.median(wall), statistics.median(cpu))
+        # hg = 0: an explicit evaluation; torque mode also an IMEX stage (hg > 0: the CC
+        # stage solves and, where the integrator has it, the implicit grip stage)
+        for key, hg in ((mode, 0.0),) + (((mode + "_stage", 1e-4),) if mode == "torque" else ()):
+            loop(ft, sim, w, y, x0, dy, 10, muscles, hg)
+            wall, cpu = [], []
+            for _ in range(repeats):
+                t0, c0 = time.perf_counter(), time.process_time()
+                loop(ft, sim, w, y, x0, dy, n_calls, muscles, hg)
+                wall.append((time.perf_counter() - t0) / n_calls * 1e6)
+                cpu.append((time.process_time() - c0) / n_calls * 1e6)
+            out[key] = (statistics.median(wall), statistics.median(cpu))
     return out
 
 
@@ -202,6 +208,8 @@ def measure(runs: int, fresh_jit: bool) -> dict:
     if fresh_jit:
         load["fresh_jit"] = _load()
         wall, cpu, n = _fresh_jit(src)
+        out["first_run_s"] = round(wall, 2)
+        out["first_run_s_cpu"] = round(cpu, 2)
         out["fresh_install_first_simulate_s"] = round(wall, 2)
         out["fresh_install_first_simulate_cpu_s"] = round(cpu, 2)
         out["fresh_install_cache_files_deleted"] = n
@@ -225,6 +233,8 @@ def measure(runs: int, fresh_jit: bool) -> dict:
     out.update({
         "rhs_us": round(rhs["torque"][0], 2),
         "rhs_us_cpu": round(rhs["torque"][1], 2),
+        "rhs_stage_us": round(rhs["torque_stage"][0], 2),
+        "rhs_stage_us_cpu": round(rhs["torque_stage"][1], 2),
         "rhs_angle_mode_us": round(rhs["angle"][0], 2),
         "rhs_angle_mode_us_cpu": round(rhs["angle"][1], 2),
         "simulate_angle_ms": round(a_wall, 2),

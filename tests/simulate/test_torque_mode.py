@@ -96,12 +96,12 @@ def test_matched_trial_figures_are_pinned(matched):
     tolerances, ark436), pinned to 1e-9 relative: a change in the model, the force laws, the
     tables or the integrator shows here first. Update only with the reason in the commit."""
     s = matched.summary
-    assert s["ball_release_speed_mps"] == pytest.approx(35.36451401367068, rel=1e-9)
-    assert s["com_velocity_release_mps"] == pytest.approx([2.987882155596899, 0.5008071472435689],
+    assert s["ball_release_speed_mps"] == pytest.approx(35.36455811894448, rel=1e-9)
+    assert s["com_velocity_release_mps"] == pytest.approx([2.9878959541149377, 0.5007854142392384],
                                                           rel=1e-9)
-    assert s["net_impulse_Ns"] == pytest.approx([-188.6353290001827, 162.67872890587546], rel=1e-9)
-    assert s["release_time_s"] == pytest.approx(0.11583496824307515, rel=1e-9)
-    assert s["peak_grf_N"] == pytest.approx([-4755.102399813793, 5941.592414008715], rel=1e-9)
+    assert s["net_impulse_Ns"] == pytest.approx([-188.63406131626806, 162.67679722964914], rel=1e-9)
+    assert s["release_time_s"] == pytest.approx(0.11583477608682627, rel=1e-9)
+    assert s["peak_grf_N"] == pytest.approx([-4755.122462850025, 5941.592897918214], rel=1e-9)
 
 
 def test_matched_trial_incurs_no_penalties(matched):

@@ -34,8 +34,8 @@ BEFORE_INITIAL = PRE["initial"]
 BEFORE_JOINTS = {j: (v["angle"], v["velocity"]) for j, v in PRE["initial"]["joints"].items()}
 BEFORE_PASSIVE = PRE["passive"]
 #: the match's figures (fastbowl match --targets, docs/match.md)
-MATCHED = {"ball_speed": 35.36451, "landing": 12.43473, "com_release": (2.987882, 0.500807),
-           "score": 0.23682, "mtp_first_s": 0.0003, "heel_first_s": 0.0023}
+MATCHED = {"ball_speed": 35.36456, "landing": 12.43498, "com_release": (2.987896, 0.500785),
+           "score": 0.23642, "mtp_first_s": 0.0003, "heel_first_s": 0.0023}
 
 
 @pytest.fixture(scope="module")

@@ -34,6 +34,7 @@ from fastbowl.forces.grip import grip_force
 from fastbowl.forces.wobbling import spring_force
 from fastbowl.model import layout as L
 from fastbowl.simulate.kinematics import ANGLE_J, BALL_ALONG, BALL_PERP, J0, NA, NB, NP, NQ, TRUNK
+from fastbowl.simulate.linalg import envelope_solve
 
 
 # column layout of FreeTables.ang_i / pt_i (then MAXNZ columns "nz", then MAXNZ columns "new":
@@ -66,9 +67,11 @@ class FreeTables(NamedTuple):
     contact_pt: np.ndarray  # int64[N_CONTACT]
     contact_par: np.ndarray  # float64[N_CONTACT, 5]
     joint_col: np.ndarray   # int64[N_JOINTS] reduced column of each joint coordinate (-1: driven)
-    sc_i: np.ndarray        # int64[6]: nfree, reduced column of q3, ball point, grip point,
-                            # reduced columns of q1 and q2 (the last two)
-    sc_f: np.ndarray        # float64[5]: gravity, ball k, ball c, ball rest position, total mass
+    sc_i: np.ndarray        # int64[8]: nfree, reduced column of q3, ball point, grip point,
+                            # reduced columns of q1 and q2, state indices of the ball's two
+                            # coordinates (along, across the hand)
+    sc_f: np.ndarray        # float64[6]: gravity, ball k, ball c, ball rest position, total
+                            # mass, ball mass
     col_of_state: np.ndarray  # int64[nf] reduced column of free coordinate a (state order)
     env: np.ndarray         # int64[nf] first column of each row's envelope (lower triangle)
     # as in KernelData (set_state reads them by these names)
@@ -112,6 +115,8 @@ def free_tables(kd, free, driven) -> FreeTables:
     for c in (0, 1, TRUNK):
         if c not in sidx:
             raise ValueError("q1, q2 and the trunk angle q3 must be free")
+    if BALL_ALONG not in sidx or BALL_PERP not in sidx:
+        raise ValueError("the ball's coordinates must be free")
     if sorted(free + driven) != list(range(NQ)):
         raise ValueError("free and driven must partition the coordinates")
     chain = {c for c in driven if kd.drv_func[c - J0] >= 0}
@@ -205,8 +210,10 @@ def free_tables(kd, free, driven) -> FreeTables:
         np.ascontiguousarray(kd.contact_pt, dtype=np.int64),
         np.ascontiguousarray(kd.contact_par, dtype=float),
         joint_col,
-        np.array([nf, col[itr_s], kd.ball_pt, kd.hand_pt, col[sidx[0]], col[sidx[1]]], np.int64),
-        np.array([kd.gravity, kd.ball_k, kd.ball_c, kd.ball_q0, float(kd.body_mass.sum())]),
+        np.array([nf, col[itr_s], kd.ball_pt, kd.hand_pt, col[sidx[0]], col[sidx[1]],
+                  sidx[BALL_ALONG], sidx[BALL_PERP]], np.int64),
+        np.array([kd.gravity, kd.ball_k, kd.ball_c, kd.ball_q0, float(kd.body_mass.sum()),
+                  float(kd.body_mass[list(kd.body_point).index(kd.ball_pt)])]),
         np.array([col[a] for a in range(nf)], np.int64),
         np.array(env, np.int64),
         kd.f_a0, kd.f_a, kd.f_b, kd.f_omega, kd.f_offset,
@@ -502,6 +509,67 @@ def free_kinematics(ft, w, x0, contact_on):
         for i in range(L.N_CONTACT):
             w.grf[i, 0] = 0.0
             w.grf[i, 1] = 0.0
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def grip_stage(ft, w, ball_on, hg, y, dydt):
+    """The implicit stage of the ball's two speeds u_b (IMEX pairs; integrator._step): after
+    rhs's solve at a stage whose u_b entries in y hold the explicit part r, replace dy/dt by its
+    value at the implicit stage u_b = r + hg du_b/dt.
+
+    F_r is affine in u_b (the grip dampers, -c u_b along and across the hand, and the ball's
+    Coriolis acceleration 2 l' theta_J' are its only terms in u_b; M_r does not depend on u), so
+    with G = dF_r/du_b (n x 2, exact) and Z = M_r^-1 G (the factor rhs left in w.Mr, w.G) the
+    accelerations at u_b = r + d are x + Z d, and the stage equation d = hg (x_b + Z_b d) is a
+    2 x 2 linear solve: no iteration. The grip damper (1000 N s/m on the 0.163 kg ball, a real
+    mode near -1e4 /s) then no longer limits the explicit table's step.
+    """
+    nf = ft.sc_i[0]
+    r1 = ft.sc_i[4]
+    r2 = ft.sc_i[5]
+    sa = ft.sc_i[6]
+    sp = ft.sc_i[7]
+    cs = ft.col_of_state
+    ca = cs[sa]
+    cp = cs[sp]
+    pb = ft.sc_i[2]
+    pg = ft.sc_i[3]
+    pa = ft.pt_i[pb, _P_PARENT]
+    pi_ = ft.pt_i
+    m = ft.sc_f[5]
+    c = ft.sc_f[2] if ball_on else 0.0
+    cj = w.cth[ANGLE_J]
+    sj = w.sth[ANGLE_J]
+    thd = w.thd[ANGLE_J]
+    # -m d(bias)/du: the ball point's Coriolis terms 2 l_scale u thd along n (u_along) and -d
+    # (u_perp), d = (cj, sj) along the hand, n = (-sj, cj) across it
+    ga = 2.0 * m * thd * ft.pt_f[pa, 0]
+    gp = 2.0 * m * thd * ft.pt_f[pb, 0]
+    gz = w.gz
+    Jp = w.Jp
+    for i in range(nf):
+        gz[0, i] = 0.0
+        gz[1, i] = 0.0
+    _free_point_force(gz[0], Jp, pi_, r1, r2, pb, ga * sj - c * cj, -ga * cj - c * sj)
+    _free_point_force(gz[1], Jp, pi_, r1, r2, pb, gp * cj + c * sj, gp * sj - c * cj)
+    if ball_on:  # the grip point takes minus the damper force
+        _free_point_force(gz[0], Jp, pi_, r1, r2, pg, c * cj, c * sj)
+        _free_point_force(gz[1], Jp, pi_, r1, r2, pg, -c * sj, c * cj)
+    envelope_solve(w.Mr, gz[0], ft.env, nf, gz[2], w.G)
+    envelope_solve(w.Mr, gz[1], ft.env, nf, gz[3], w.G)
+    a00 = 1.0 - hg * gz[2, ca]
+    a01 = -hg * gz[3, ca]
+    a10 = -hg * gz[2, cp]
+    a11 = 1.0 - hg * gz[3, cp]
+    ba = hg * w.x[ca]
+    bp = hg * w.x[cp]
+    det = a00 * a11 - a01 * a10
+    da = (a11 * ba - a01 * bp) / det
+    dp = (a00 * bp - a10 * ba) / det
+    dydt[sa] = y[nf + sa] + da
+    dydt[sp] = y[nf + sp] + dp
+    for a in range(nf):
+        dydt[nf + a] = w.x[cs[a]] + gz[2, cs[a]] * da + gz[3, cs[a]] * dp
 
 
 def full_from_free(ft_all, w):

@@ -26,6 +26,7 @@ from fastbowl.forces.contact import contact_update, initial_contact
 from fastbowl.model import layout as L
 from fastbowl.muscles.model import joint_torques_stage
 from fastbowl.simulate import ballistics
+from fastbowl.simulate.free import grip_stage
 from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, envelope_cholesky_solve,
                                       fill_driven, free_system, trunk_functions)
 
@@ -59,6 +60,8 @@ class SimConfig(NamedTuple):
     pas: np.ndarray        # float64[PAS_N] passive torques
     cc_activation: bool    # differential activation at the CC velocity (thesis literal) instead
                            # of at the joint velocity (default; well conditioned)
+    grip_implicit: bool = True  # IMEX pairs: the ball's two speeds in the implicit part (the grip
+                                # dampers; free.grip_stage), else explicit
 
 
 #: release rules (SimConfig.release_rule); release_g evaluates each as data, the loop never changes
@@ -230,6 +233,8 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg, muscles):
         c0 = 2 * nf + N_IMPULSE
         for i in range(12):
             dydt[c0 + i] = w.dcc[i]
+    if hg > 0.0 and sim.grip_implicit and ok:
+        grip_stage(kd, w, ball_on, hg, y, dydt)
     return ok
 
 
@@ -303,10 +308,11 @@ def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles):
     """One Runge-Kutta step from (t, y) with stage 0 already in k[0]. Returns False on a failed
     solve.
 
-    Explicit tableau: every component explicit. IMEX pair (tab.imex, muscles on): the 12 CC
-    angles use the ESDIRK coefficients tab.ai, each stage implicit in them (the stage's CC
-    balance is solved with theta_CC = r + h a_ii dtheta_CC/dt, inside rhs), everything else the
-    explicit tab.a; the stages' slopes k are shared and so are b and e (Kennedy & Carpenter
+    Explicit tableau: every component explicit. IMEX pair (tab.imex): the 12 CC angles (muscles
+    on) and the ball's two speeds (sim.grip_implicit) use the ESDIRK coefficients tab.ai, each
+    stage implicit in them (the stage's CC balance is solved with theta_CC = r + h a_ii
+    dtheta_CC/dt, and the grip stage in closed form, free.grip_stage, inside rhs), everything
+    else the explicit tab.a; the stages' slopes k are shared and so are b and e (Kennedy & Carpenter
     2003 additive Runge-Kutta). The implicit part makes the stiff CC states (eigenvalues to
     ~5e6 /s, docs/simulator.md) cost nothing in step size.
     """
@@ -317,6 +323,10 @@ def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles):
     if tab.imex and sim.muscles_on:
         c0 = 2 * sim.free.shape[0] + N_IMPULSE
         c1 = c0 + 12
+    grip = tab.imex and sim.grip_implicit
+    nf = sim.free.shape[0]
+    ia = nf + kd.sc_i[6]
+    ip = nf + kd.sc_i[7]
     ok = True
     for st in range(1, s):
         for i in range(n):
@@ -331,6 +341,15 @@ def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles):
                 for j in range(st):
                     acc += tab.ai[st, j] * k[j, i]
                 ytmp[i] = y[i] + h * acc
+            hg = h * tab.ai[st, st]
+        if grip:
+            acc = 0.0
+            acp = 0.0
+            for j in range(st):
+                acc += tab.ai[st, j] * k[j, ia]
+                acp += tab.ai[st, j] * k[j, ip]
+            ytmp[ia] = y[ia] + h * acc
+            ytmp[ip] = y[ip] + h * acp
             hg = h * tab.ai[st, st]
         ok = rhs(kd, sim, w, t + tab.c[st] * h, ytmp, x0, ball_on, k[st], hg, muscles) and ok
     for i in range(n):

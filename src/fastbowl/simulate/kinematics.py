@@ -64,6 +64,8 @@ class Work(NamedTuple):
     Jar: np.ndarray      # [NA, NQ] angle Jacobians over the reduced columns (free_system: only
                          # the entries in each angle's column list are meaningful). It also
                          # uses Jp, thb, bias, Mr, Fr, G and x, with reduced columns
+    gz: np.ndarray       # [4, NQ] implicit grip stage (free.grip_stage): dF_r/du of the ball's
+                         # two speeds (rows 0, 1) and M_r^-1 of them (rows 2, 3), reduced columns
 
 
 def new_work() -> Work:
@@ -75,7 +77,7 @@ def new_work() -> Work:
         np.zeros((NQ, NQ)), np.zeros(NQ), np.zeros((NQ, NQ)), np.zeros(NQ),
         np.zeros((L.N_CONTACT, 2)), np.zeros(L.N_JOINTS), np.zeros(NQ), np.zeros(NQ),
         np.zeros(L.N_JOINTS), np.zeros(L.N_JOINTS), np.zeros(L.N_TORQUE_JOINTS), np.zeros(L.N_SEC),
-        np.zeros((NA, NQ)),
+        np.zeros((NA, NQ)), np.zeros((4, NQ)),
     )
 
 

@@ -58,14 +58,21 @@ def envelope_cholesky_solve(A, b, env, n, x, dinv):
         d = math.sqrt(s)
         A[i, i] = d
         dinv[i] = 1.0 / d
+    envelope_solve(A, b, env, n, x, dinv)
+    return True
+
+
+@njit(cache=True, inline="always")
+def envelope_solve(L, b, env, n, x, dinv):
+    """Solve L L^T x = b with the envelope Cholesky factor L and dinv = 1 / diag(L) that
+    envelope_cholesky_solve left (forward, then backward substitution)."""
     for i in range(n):
         s = b[i]
         for k in range(env[i], i):
-            s -= A[i, k] * x[k]
+            s -= L[i, k] * x[k]
         x[i] = s * dinv[i]
     for i in range(n - 1, -1, -1):
         xi = x[i] * dinv[i]
         x[i] = xi
         for k in range(env[i], i):
-            x[k] -= A[i, k] * xi
-    return True
+            x[k] -= L[i, k] * xi

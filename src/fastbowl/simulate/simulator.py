@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import NamedTuple
 
 import numpy as np
 
@@ -104,50 +105,84 @@ def _array(value, shape, name) -> np.ndarray:
 # N s, for 1/2.7 (angle) and 1/2 (torque) of the right-hand sides.
 RTOL = 1e-5
 ATOL = 1e-6
+#: Step-size control (integrator.Settings.beta; 0 is the elementary controller): PI control,
+#: measured by bench/grip_accuracy.py (docs/simulator.md, "Step control")
+BETA = 0.04
 
 
 
-def initial_state(model: Model, sim: I.SimConfig, w, obs=None, offsets=None) -> np.ndarray:
+class InitialTable(NamedTuple):
+    """The bowler's initial state as the state vector, and where each initial-condition offset
+    (IC_NAMES) goes in it: built once per Simulator (initial_table), applied per run."""
+
+    y: np.ndarray        # the state from the bowler's [initial] table, before the COM velocity
+    at: np.ndarray       # int64[k] state index of each offset in `which`
+    which: np.ndarray    # int64[k] offset (IC_NAMES index) added there
+    sign: np.ndarray     # float64[k] its sign (the joint's anatomical-to-q sign)
+    driven: np.ndarray   # int64[m] offsets of driven joints (must be 0)
+    ball: int            # state index of the ball's coordinate along the hand
+
+
+def initial_table(model: Model, sim: I.SimConfig) -> InitialTable:
+    """The InitialTable of a model and configuration (InputError if a free joint has no initial
+    angle in the bowler file)."""
+    b = model.bowler
+    ini = b["initial"]
+    joints = ini.get("joints", {})
+    nf = sim.free.shape[0]
+    sidx = {int(c): a for a, c in enumerate(sim.free)}
+    y = np.zeros(I.n_states(sim))
+    y[sidx[0]], y[sidx[1]] = ini["front_toe"]
+    y[sidx[TRUNK]] = ini["trunk_angle"]
+    y[nf + sidx[TRUNK]] = ini["trunk_angular_velocity"]
+    at, which, sign = [sidx[TRUNK], nf + sidx[TRUNK]], [2, 3], [1.0, 1.0]
+    driven = []
+    for j, name in enumerate(TORQUE_JOINTS):
+        c = L.CI[name]
+        if c not in sidx:
+            driven += [4 + 2 * j, 5 + 2 * j]
+            continue
+        if name not in joints:
+            raise InputError(b.path, f"initial.joints.{name}",
+                             "missing: this joint is free (torque-driven) and needs an initial angle")
+        sg = float(L.ANATOMICAL_TO_Q[name][0])
+        y[sidx[c]] = joints[name]["angle"]
+        y[nf + sidx[c]] = joints[name]["velocity"]
+        at += [sidx[c], nf + sidx[c]]
+        which += [4 + 2 * j, 5 + 2 * j]
+        sign += [sg, sg]
+    return InitialTable(y, np.array(at, np.int64), np.array(which, np.int64), np.array(sign),
+                        np.array(driven, np.int64), sidx[L.CI["ball_along"]])
+
+
+def initial_state(model: Model, sim: I.SimConfig, w, obs=None, offsets=None,
+                  table: InitialTable | None = None) -> np.ndarray:
     """State vector at t = 0 from the bowler's [initial] table (COM velocity solved for u1, u2).
 
     ``obs``: the run's Observer, if it has one (saves building its tables again). ``offsets``:
     float64[N_IC] added to the initial values, in the layout of simulator.IC_NAMES (COM velocity,
     trunk angle and rate, then each torque-driven joint's anatomical angle and rate).
+    ``table``: initial_table(model, sim), if the caller keeps one.
     """
     obs = obs if obs is not None else Observer(model, sim)
+    tab = table if table is not None else initial_table(model, sim)
     b = model.bowler
-    ini = b["initial"]
-    joints = ini.get("joints", {})
     nf = sim.free.shape[0]
-    off = np.zeros(N_IC) if offsets is None else np.asarray(offsets, dtype=float)
-    y = np.zeros(I.n_states(sim))
-    q = np.zeros(NQ)
-    u = np.zeros(NQ)
-    q[0], q[1] = ini["front_toe"]
-    q[TRUNK] = ini["trunk_angle"] + off[2]
-    u[TRUNK] = ini["trunk_angular_velocity"] + off[3]
-    q[L.CI["ball_along"]] = model.kd.ball_q0
-    free = set(int(c) for c in sim.free)
-    for j, name in enumerate(TORQUE_JOINTS):
-        da, dv = off[4 + 2 * j], off[5 + 2 * j]
-        if (da or dv) and L.CI[name] not in free:
-            raise InputError(b.path, f"initial.joints.{name}",
-                             "an initial-condition offset was given for a driven joint")
-    for c in sim.free[L.N_ALWAYS_FREE <= sim.free]:
-        name = L.COORDS[c]
-        if name not in joints:
-            raise InputError(b.path, f"initial.joints.{name}",
-                             "missing: this joint is free (torque-driven) and needs an initial angle")
-        j = TORQUE_JOINTS.index(name)
-        sign = L.ANATOMICAL_TO_Q[name][0]
-        q[c] = joints[name]["angle"] + sign * off[4 + 2 * j]
-        u[c] = joints[name]["velocity"] + sign * off[5 + 2 * j]
-    for a, c in enumerate(sim.free):
-        y[a] = q[c]
-        y[nf + a] = u[c]
+    y = tab.y.copy()
+    if offsets is not None:
+        off = np.asarray(offsets, dtype=float)
+        for k in tab.driven:
+            if off[k]:
+                name = TORQUE_JOINTS[(k - 4) // 2]
+                raise InputError(b.path, f"initial.joints.{name}",
+                                 "an initial-condition offset was given for a driven joint")
+        y[tab.at] = tab.y[tab.at] + tab.sign * off[tab.which]
+    else:
+        off = np.zeros(N_IC)
+    y[tab.ball] = model.kd.ball_q0
     # COM velocity with u1 = u2 = 0, then translate (every point moves with P1)
     vcom = com_velocity(model, sim, w, 0.0, y, obs)
-    vx, vy = ini["com_velocity"]
+    vx, vy = b["initial"]["com_velocity"]
     y[nf + 0] = vx + off[0] - vcom[0]
     y[nf + 1] = vy + off[1] - vcom[1]
     if sim.muscles_on:
@@ -240,7 +275,8 @@ class Simulator:
 
     mode "angle" or "torque" and the options are those of ``fastbowl.simulate.simulate``;
     ``performance``: a ``fastbowl process`` folder that drives the angle-driven model and gives
-    the initial conditions (``fastbowl simulate --performance``).
+    the initial conditions (``fastbowl simulate --performance``); ``beta``: the step-size
+    controller's (integrator.Settings.beta; None: BETA).
     """
 
     def __init__(self, bowler, mode: str = "torque", *, performance=None, method: str = "auto",
@@ -248,7 +284,8 @@ class Simulator:
                  after_release_s: float = 0.0, t_max: float | None = None,
                  torques: np.ndarray | None = None, contact: bool = True, release: bool = True,
                  hmax: float = 1e-3, max_steps: int = 2_000_000, muscles: bool | None = None,
-                 activations: dict | None = None, allow_out_of_bounds: bool = False):
+                 activations: dict | None = None, allow_out_of_bounds: bool = False,
+                 beta: float | None = None):
         b = _as_bowler(bowler)
         if mode not in ("angle", "torque"):
             raise InputError(None, "mode", f"unknown mode {mode!r} (angle or torque)")
@@ -265,7 +302,7 @@ class Simulator:
                             after_release_s=after_release_s, t_max=t_max, torques=torques,
                             contact=contact, release=release, hmax=hmax, max_steps=max_steps,
                             muscles=muscles, activations=activations,
-                            allow_out_of_bounds=allow_out_of_bounds)
+                            allow_out_of_bounds=allow_out_of_bounds, beta=beta)
         self._prepare()
 
     # ---- preparation (once) ------------------------------------------------------------------
@@ -287,12 +324,14 @@ class Simulator:
         self.tableau = METHODS[method]()
         self.work = new_work()
         self.observer = Observer(self.model, self.config)
+        self._initial = initial_table(self.model, self.config)
         t_max = float(b["release"]["max_time"] if o["t_max"] is None else o["t_max"])
         rtol = RTOL if o["rtol"] is None else float(o["rtol"])
         atol = ATOL if o["atol"] is None else float(o["atol"])
         h0 = 1e-5 if self.tableau.adaptive else o["hmax"]
+        beta = BETA if o.get("beta") is None else float(o["beta"])
         self.settings = I.Settings(t_max, rtol, atol, float(h0), float(o["hmax"]),
-                                   int(o["max_steps"]), float(o["after_release_s"]))
+                                   int(o["max_steps"]), float(o["after_release_s"]), beta)
         self.out_t = np.arange(0.0, t_max + 0.5 * o["output_dt"], o["output_dt"])
         ny = I.n_states(self.config)
         self.outputs = I.Outputs(self.out_t, np.zeros((self.out_t.size, ny)),
@@ -397,7 +436,8 @@ class Simulator:
     def initial_state(self, initial=None) -> np.ndarray:
         """The state vector at FFC with the ``initial`` offsets (IC_NAMES layout)."""
         off = None if initial is None else _array(initial, (N_IC,), "initial")
-        return initial_state(self.model, self.config, self.work, self.observer, off)
+        return initial_state(self.model, self.config, self.work, self.observer, off,
+                             self._initial)
 
     # ---- a run ---------------------------------------------------------------------------------
     def run(self, *, activations=None, initial=None, trunk_shift=None, contact=None,
