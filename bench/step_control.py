@@ -6,11 +6,12 @@ tolerances) against a tight reference, printed as JSON.
 ``tolerance``: right-hand sides, steps and rejections of ark436 / ark324 / ark548 from rtol 1e-3
 to 1e-6 (atol = rtol / 10): a step count that barely changes with the tolerance is set by the
 explicit table's stability, not by its accuracy. ``pi_control``: the same run with the PI
-step-size controller (integrator.Settings.beta; 0 = the elementary controller the simulator
-uses) and its errors against ark548 at rtol 1e-11 / atol 1e-13 (ball speed, net impulse x and
+step-size controller at beta 0 (the elementary controller), 0.04 (the simulator's default,
+simulator.BETA), 0.08 and 0.12 (integrator.Settings.beta) and its errors against ark548 at rtol 1e-11 / atol 1e-13 (ball speed, net impulse x and
 y, release time). ``damping``: the step count with one group of the model's damping or
 stiffness parameters scaled by 0.25 (a diagnosis only: the scaled model is another model):
-the group whose scaling removes the most steps is the stiff mode that sets the step.
+the group whose scaling removes the most steps is the stiff mode that sets the step (beta 0;
+the grip dampers implicit, as the simulator runs: SimConfig.grip_implicit).
 """
 
 from __future__ import annotations
