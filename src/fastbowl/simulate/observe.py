@@ -214,21 +214,34 @@ def _activations(sim, times):
             for i, a in enumerate(ACTIONS)}
 
 
-def run_summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs, compiled_kinematics=False):
-    """The run's summary.json (without the penalties, which the observations add)."""
+def end_state(info, ys, y0):
+    """(t_end, y_end, finite): the summary's last state -- at release, else the last sample."""
+    released = info["t_release"] is not None
+    t_end = info["t_release"] if released else info["t_end"]
+    y_end = info["y_release"] if released else (ys[-1] if len(ys) else y0)
+    return t_end, y_end, bool(np.all(np.isfinite(y_end)))
+
+
+def run_summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs, compiled_kinematics=False,
+                kinematics=None):
+    """The run's summary.json (without the penalties, which the observations add).
+
+    ``kinematics``: (COM [2, 4], ball position [2, 2], ball velocity [2, 2]) at FFC and at the
+    end state (end_state), if the caller has them (observe_summary samples them with the output
+    samples); else state_kinematics(compiled_kinematics) evaluates them."""
     kd = model.kd
     nf = sim.free.shape[0]
     mass = kd.body_mass
     M_tot = mass.sum()
     status = info["status"]
     released = info["t_release"] is not None
-    t_end = info["t_release"] if released else info["t_end"]
-    y_end = info["y_release"] if released else (ys[-1] if len(ys) else y0)
+    t_end, y_end, ok = end_state(info, ys, y0)
     # state at FFC and at release (or at the end): COM and ball velocity (one compiled call),
     # impulse (quadrature states)
-    ok = bool(np.all(np.isfinite(y_end)))
-    com, p_ball, v_ball = state_kinematics(obs, sim, w, [0.0, t_end], [y0, y_end if ok else y0],
-                                           compiled_kinematics)
+    if kinematics is None:
+        kinematics = state_kinematics(obs, sim, w, [0.0, t_end], [y0, y_end if ok else y0],
+                                      compiled_kinematics)
+    com, p_ball, v_ball = kinematics
     v_ffc = com[0, 2:4]
     if ok:
         v_end, p_ball, v_ball = com[1, 2:4], p_ball[1], v_ball[1]
@@ -393,16 +406,34 @@ def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
                     with_series: bool = True):
     """Summary, penalty quantities and the SUMMARY_SERIES of a run (see the module docstring)."""
     n = times.size
-    q = np.zeros((n, NQ))
-    u = np.zeros((n, NQ))
-    grf_pts = np.zeros((n, 6, 2))
-    pos = np.zeros((n, _PTS.size, 2))
-    vel = np.zeros((n, _PTS.size, 2))
-    com = np.zeros((n, 4))
-    ang = np.zeros((n, 13))
-    if n:
-        sample_states(obs.ft, sim, w, np.ascontiguousarray(times), ys, x0s,
-                      balls, _PTS, q, u, grf_pts, pos, vel, com, ang)
+    # the output samples and, in the same compiled call, the summary's two states (FFC and the
+    # end state: hand-ball springs on, no contact history, as state_kinematics evaluates them)
+    t_end, y_end, ok = end_state(info, ys, y0)
+    m = n + 2
+    tt = np.empty(m)
+    tt[:n] = times
+    tt[n] = 0.0
+    tt[n + 1] = t_end
+    yy = np.empty((m, y0.shape[0]))
+    yy[:n] = ys
+    yy[n] = y0
+    yy[n + 1] = y_end if ok else y0
+    xx = np.full((m, 6), np.nan)
+    xx[:n] = x0s
+    bb = np.ones(m, np.bool_)
+    bb[:n] = balls
+    q_ = np.zeros((m, NQ))
+    u_ = np.zeros((m, NQ))
+    grf_ = np.zeros((m, 6, 2))
+    pos_ = np.zeros((m, _PTS.size, 2))
+    vel_ = np.zeros((m, _PTS.size, 2))
+    com_ = np.zeros((m, 4))
+    ang_ = np.zeros((m, 13))
+    sample_states(obs.ft, sim, w, tt, yy, xx, bb, _PTS, q_, u_, grf_, pos_, vel_, com_, ang_)
+    ib = SUMMARY_POINTS.index("ball")
+    kin = (com_[n:], pos_[n:, ib], vel_[n:, ib])
+    q, u, grf_pts, pos, vel, com, ang = (q_[:n], u_[:n], grf_[:n], pos_[:n], vel_[:n], com_[:n],
+                                         ang_[:n])
     grf = {f"{foot}_{pt}": grf_pts[:, k] for k, (_, foot, pt) in enumerate(L.CONTACTS)}
     grf["front_total"] = grf["front_toe"] + grf["front_mtp"] + grf["front_heel"]
     grf["back_total"] = grf["back_toe"] + grf["back_mtp"] + grf["back_heel"]
@@ -417,7 +448,7 @@ def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
     angles = {j: angles[j] for j in JOINTS}
     angles["trunk"] = q[:, TRUNK].copy()
     summary = run_summary(model, sim, w, info, times, ys, y0, velocities, grf, mode, obs,
-                          compiled_kinematics=True)
+                          kinematics=kin)
     res = SimulationResult(
         time=times, q=q, u=u, points=points, velocities=velocities, grf=grf,
         joint_angles=angles, joint_torques={}, energy={}, angular_momentum=np.zeros(0),
