@@ -223,3 +223,12 @@ def read_csv(path: str | Path, *, required=(), increasing: str | None = "time",
             raise InputError(src, f"{increasing}, line {int(bad[0]) + 3}",
                              f"must be strictly increasing ({col[bad[0]]!r} then {col[bad[0] + 1]!r})")
     return {h: data[:, i] for i, h in enumerate(header)}
+
+
+def number_list(text: str, key: str) -> list[float]:
+    """A comma-separated list of numbers (a command-line option's value); ``key`` names the
+    option in the error."""
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise InputError(None, key, f"must be a comma-separated list of numbers, got {text!r}") from None

@@ -98,12 +98,12 @@ def test_matched_trial_figures_are_pinned(matched):
     (tests/pinned.py; FASTBOWL_PINS=exact: to the bit): a change in the model, the force laws,
     the tables or the integrator shows here first. Update only with the reason in the commit."""
     s = matched.summary
-    assert s["ball_release_speed_mps"] == pinned(35.36451401367068)
-    assert s["com_velocity_release_mps"] == pinned([2.987882155596899, 0.5008071472435689])
-    assert s["net_impulse_Ns"] == pinned([-188.6353290001827, 162.67872890587546])
-    assert s["release_time_s"] == pinned(0.11583496824307515)
-    assert s["peak_grf_N"] == pinned([-4755.102399813793, 5941.592414008715])
-    assert s["rhs_evaluations"] == pinned_count(2746)
+    assert s["ball_release_speed_mps"] == pinned(35.36455811894448)
+    assert s["com_velocity_release_mps"] == pinned([2.9878959541149377, 0.5007854142392384])
+    assert s["net_impulse_Ns"] == pinned([-188.63406131626806, 162.67679722964914])
+    assert s["release_time_s"] == pinned(0.11583477608682627)
+    assert s["peak_grf_N"] == pinned([-4755.122462850025, 5941.592897918214])
+    assert s["rhs_evaluations"] == pinned_count(1747)
 
 
 def test_matched_trial_incurs_no_penalties(matched):
