@@ -19,8 +19,8 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "fastbowl"
 #: The layers, lowest first. A module may import modules of its own layer or of a lower one.
 #: The first pattern that matches a module's dotted name gives its layer.
 LAYERS = (
-    ("base", ("fastbowl", "fastbowl.errors", "fastbowl.model.layout")),
-    ("formats", ("fastbowl.schema", "fastbowl.io")),
+    ("base", ("fastbowl", "fastbowl.errors", "fastbowl.model.layout", "fastbowl.bowlers")),
+    ("formats", ("fastbowl.schema", "fastbowl.io", "fastbowl.provenance")),
     ("laws and engines", ("fastbowl.muscles", "fastbowl.muscles.*", "fastbowl.forces",
                           "fastbowl.forces.*", "fastbowl.optimise", "fastbowl.optimise.*",
                           "fastbowl.performance", "fastbowl.performance.*")),
@@ -38,6 +38,7 @@ LAYERS = (
     ("scoring", ("fastbowl.scoring", "fastbowl.scoring.*")),
     ("report", ("fastbowl.report", "fastbowl.report.*")),
     ("studies", ("fastbowl.studies", "fastbowl.studies.*")),
+    ("export", ("fastbowl.export", "fastbowl.export.*")),
     ("command line", ("fastbowl.cli", "fastbowl.cli.*")),
 )
 

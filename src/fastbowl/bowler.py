@@ -7,10 +7,10 @@ problem is an :class:`~fastbowl.errors.InputError` naming the file, the key and 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from fastbowl.bowlers import builtin_path
 from fastbowl.errors import InputError
 from fastbowl.model import layout as L
 from fastbowl.schema import choice, load_toml, named_tables, number, table, unknown_keys, vector
@@ -75,10 +75,6 @@ class Bowler:
 
     def get(self, key: str, default: Any = None) -> Any:
         return self.data.get(key, default)
-
-
-def builtin_path(name: str) -> Path:
-    return Path(str(resources.files("fastbowl.bowlers").joinpath(f"{name}.toml")))
 
 
 def load_bowler(name_or_path: str | Path) -> Bowler:

@@ -157,7 +157,7 @@ def _files(item) -> list[Path]:
         return sorted(f for f in p.rglob("*") if f.is_file())
     if p.is_file():
         return [p]
-    from fastbowl.bowler import builtin_path
+    from fastbowl.bowlers import builtin_path
 
     b = builtin_path(str(item))
     return [b] if b.is_file() else []
