@@ -99,7 +99,7 @@ def evaluate(obs, w, t, y, x0, ball_on):
     I.rhs(obs.ft, obs.sim, w, float(t), y, x0, bool(ball_on), obs.dydt, 0.0, obs.muscles)
 
 
-def _sample(obs, sim, w, t, y, x0, ball_on):
+def sample_state(obs, sim, w, t, y, x0, ball_on):
     """Evaluate everything at one state; returns (M, F, udot_full, tau_driven) and leaves w filled
     (kinematics at the state, contact forces, joint torques)."""
     evaluate(obs, w, t, y, x0, ball_on)
@@ -137,7 +137,7 @@ def observe_full(model, sim, w, times, ys, x0s, balls, info, mode, y0, full, obs
     hmom = np.zeros(n)
     driven_names = [L.COORDS[c] for c in sim.driven]
     for i in range(n if full else 0):
-        Mf, Ff, udot, tau_d = _sample(obs, sim, w, times[i], ys[i], x0s[i], bool(balls[i]))
+        Mf, Ff, udot, tau_d = sample_state(obs, sim, w, times[i], ys[i], x0s[i], bool(balls[i]))
         q[i] = w.q
         u[i] = w.u
         for name, p in L.PUBLIC_POINTS:
