@@ -26,6 +26,8 @@ class Optimiser:
     defaults: dict[str, Any] = {}
     #: whether batches usually hold several points (worth a pool of worker processes)
     parallel = True
+    #: whether ``tell`` takes the points' score components too (``tell(u, f, components)``)
+    wants_components = False
 
     def __init__(self, n: int, seed: int, options: dict[str, Any] | None = None):
         self.n = int(n)

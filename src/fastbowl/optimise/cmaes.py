@@ -17,12 +17,22 @@ criteria (``tolfun`` = 1e-11, ``tolx`` = 1e-11, stagnation, conditioning, ...). 
 
 Options: ``sigma0`` = 0.25, ``x0`` (None: the centre; in [0, 1]^n, ``minimize`` converts it),
 ``popsize`` (None: pycma's default), ``cma_options`` (a dict passed to pycma as is; e.g.
-``{"CMA_diagonal": True}`` or ``{"tolfun": 1e-9}``).
+``{"CMA_diagonal": True}`` or ``{"tolfun": 1e-9}``), ``constraints`` (None, or ``"al"``).
+
+**Constraints** (``constraints="al"``): pycma's augmented Lagrangian (``cma.ConstrainedFitnessAL``,
+Atamna et al. 2017 / Dufosse & Hansen 2021, its defaults: the coefficients updated from the best
+point of each generation). ``fun`` must then return ``(score, components)`` with
+``components[AL_OBJECTIVE]`` the objective without its constraint terms and
+``components[AL_CONSTRAINTS]`` the constraint values g (a list, feasible where every g <= 0);
+CMA-ES ranks each generation by objective + the Lagrangian terms, while ``minimize`` keeps the
+best ``score`` (the caller's own, e.g. penalised, objective) as the result. A point whose
+objective is not finite ranks below every scored one, as without constraints.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -41,11 +51,28 @@ class _Randn:
         return self.rng.standard_normal(shape)
 
 
+#: the components a constrained run (``constraints="al"``) reads from ``fun``'s dict
+AL_OBJECTIVE = "al_objective"
+AL_CONSTRAINTS = "al_constraints"
+CONSTRAINT_HANDLERS = (None, "al")
+
+
+class _Told:
+    """The objective (``which=0``) or constraint values (1) of the points being told, by their
+    bytes: the callables ``ConstrainedFitnessAL`` calls (picklable, unlike a closure)."""
+
+    def __init__(self, table: dict, which: int):
+        self.table, self.which = table, which
+
+    def __call__(self, x):
+        return self.table[np.asarray(x, dtype=float).tobytes()][self.which]
+
+
 class CMAES(Optimiser):
     """CMA-ES on the unit cube; see the module docstring."""
 
     name = "cmaes"
-    defaults = dict(sigma0=0.25, x0=None, popsize=None, cma_options=None)
+    defaults = dict(sigma0=0.25, x0=None, popsize=None, cma_options=None, constraints=None)
 
     def __init__(self, n, seed, options=None):
         import cma
@@ -82,6 +109,16 @@ class CMAES(Optimiser):
             raise InputError(SOURCE, "cma_options", str(exc)) from None
         self.pending: np.ndarray | None = None  # the asked population, shape (lambda, n)
         self.pending_f: list[float] = []
+        if o["constraints"] not in CONSTRAINT_HANDLERS:
+            raise InputError(SOURCE, "constraints",
+                             f"must be None or 'al', got {o['constraints']!r}")
+        self.cfun = None
+        self.pending_c: list = []
+        if o["constraints"] == "al":
+            self.wants_components = True
+            self._told: dict = {}
+            self.cfun = cma.ConstrainedFitnessAL(_Told(self._told, 0), _Told(self._told, 1),
+                                                 dimension=len(x0), archives=False)
 
     def ask(self, budget):
         if self.pending is None:
@@ -91,34 +128,73 @@ class CMAES(Optimiser):
         stop = len(self.pending) if budget is None else min(len(self.pending), start + budget)
         return self.pending[start:stop, : self.n]
 
-    def tell(self, u, f):
+    def tell(self, u, f, components=None):
         self.step_closed = False
         self.pending_f.extend(float(v) for v in f)
+        if self.cfun is not None:
+            self.pending_c.extend(self._al_values(c) for c in (components or [None] * len(f)))
         if len(self.pending_f) < len(self.pending):
             return
-        fit = np.array(self.pending_f)
+        fit = np.array(self.pending_f) if self.cfun is None else self._al_fitness()
         bad = ~np.isfinite(fit)
         if bad.any():
             # CMA-ES uses ranks: a failed point ranks below every scored one.
             worst = np.max(fit[~bad]) if (~bad).any() else 0.0
             fit[bad] = worst + 1.0 + abs(worst)
         self.es.tell(list(self.pending), fit.tolist())
-        self.pending, self.pending_f = None, []
+        if self.cfun is not None:
+            with warnings.catch_warnings():
+                # pycma's notes while it sizes the coefficients (iqr of f and g) are not errors
+                warnings.simplefilter("ignore", UserWarning)
+                self.cfun.update(self.es)
+            self._told.clear()
+        self.pending, self.pending_f, self.pending_c = None, [], []
         self.step_closed = True
         stop = self.es.stop()
         if stop:
             self.stop_reason = "converged (pycma: " + ", ".join(f"{k}={v}" for k, v in stop.items()) + ")"
 
+    def _al_values(self, comps):
+        """(objective, constraint values) of one point's components; a point without them
+        (failed) has objective nan."""
+        try:
+            return float(comps[AL_OBJECTIVE]), [float(g) for g in comps[AL_CONSTRAINTS]]
+        except (KeyError, TypeError, ValueError):
+            return math.nan, None
+
+    def _al_fitness(self) -> np.ndarray:
+        """Objective + augmented-Lagrangian terms of the held population (nan where failed)."""
+        m = next((len(g) for _, g in self.pending_c if g is not None), None)
+        if m is None:
+            return np.full(len(self.pending), math.nan)
+        out = []
+        for x, (obj, g) in zip(self.pending, self.pending_c):
+            if g is None or len(g) != m or not math.isfinite(obj) or not all(map(math.isfinite, g)):
+                out.append(math.nan)
+                continue
+            self._told[np.asarray(x, dtype=float).tobytes()] = (obj, g)
+            out.append(float(self.cfun(x)))
+        # pycma's AL keeps the f and g of the generation for its update: only scored points
+        return np.array(out)
+
     def get_state(self):
         # The strategy object pickles whole; its sampler holds our generator, so its state goes too.
         return {"es": self.es, "pending": self.pending, "pending_f": list(self.pending_f),
+                "pending_c": list(self.pending_c), "cfun": self.cfun,
                 "stop_reason": self.stop_reason}
 
     def set_state(self, state):
         self.es = state["es"]
         self.rng = self.es.opts["randn"].rng
         self.pending, self.pending_f = state["pending"], list(state["pending_f"])
+        self.pending_c = list(state.get("pending_c", []))
+        self.cfun = state.get("cfun")
+        if self.cfun is not None:
+            self._told = self.cfun.fun.table
         self.stop_reason = state["stop_reason"]
 
     def summary(self):
-        return {"sigma": float(self.es.sigma)}
+        out = {"sigma": float(self.es.sigma)}
+        if self.cfun is not None and self.cfun.al.lam is not None:
+            out["al_lambda_max"] = float(np.max(self.cfun.al.lam))
+        return out

@@ -42,6 +42,8 @@ def normalise(ret) -> Score:
 
 
 def _plain(v):
+    if isinstance(v, (list, tuple, np.ndarray)):   # e.g. constraint values (CMA-ES "al")
+        return [_plain(u) for u in list(v)]
     try:
         return float(v)
     except (TypeError, ValueError):

@@ -190,7 +190,10 @@ def _run(fun, problem, budget, method, seed, opt, ident, evaluator, checkpoint, 
             x = problem.from_unit(u)
             scored = evaluator(x)
             f = np.array([s for s, _ in scored], dtype=float)
-            opt.tell(u, f)
+            if opt.wants_components:
+                opt.tell(u, f, [c for _, c in scored])
+            else:
+                opt.tell(u, f)
             _record(state, store, x, scored)
             bar.update(len(scored), state["best_f"], opt.summary)
             state["elapsed"] = time.perf_counter() - t_start
