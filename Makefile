@@ -16,14 +16,16 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 # The pipeline on the built-in bowler: its matched delivery (the product of `fastbowl match`),
-# a short technique optimisation (chapter 9.2.1; DEMO_EVALUATIONS simulations), the optimum
-# simulated, and one report comparing them.
+# a technique optimisation (chapter 9.2.1) on a demo budget of DEMO_EVALUATIONS simulations --
+# one search, labelled "NOT converged ... fixed budget" in its output and report; the study's
+# default, --evaluations auto, restarts until converged (up to 24000, ~10 min on 2 cores) --,
+# the optimum simulated, and one report comparing them.
 DEMO_EVALUATIONS ?= 2000
 
 demo: $(STAMP)
 	@echo "== 1/4 the matched delivery (fastbowl simulate)"
 	$(BIN)/fastbowl simulate --bowler felton2014 --mode torque --out demo-output/matched --plot
-	@echo "== 2/4 technique optimisation, $(DEMO_EVALUATIONS) simulations (fastbowl optimise technique)"
+	@echo "== 2/4 technique optimisation on a demo budget of $(DEMO_EVALUATIONS) simulations, not run to convergence (fastbowl optimise technique)"
 	$(BIN)/fastbowl optimise technique --bowler felton2014 --out demo-output/technique \
 		--evaluations $(DEMO_EVALUATIONS) --seed 1 --plot
 	@echo "== 3/4 the optimised delivery (fastbowl simulate)"

@@ -1,13 +1,17 @@
-"""Evaluations to a thesis-level gain on the technique study, GA against CMA-ES (issue 14 item 5).
+"""Evaluations to a thesis-level gain on the technique study: GA, CMA-ES on the penalised
+objective, and CMA-ES with the 9.2.1 rows as constraints (augmented Lagrangian).
 
-    .venv/bin/python bench/studies.py [--evaluations 3000] [--seeds 1] [--workers 2] [--out F.json]
+    .venv/bin/python bench/studies.py [--evaluations 3000] [--methods cmaes,ga]
+        [--constraints none,al] [--sigma0 0.02] [--seeds 1] [--workers 2] [--out F.json]
 
 Runs the technique study's score (fastbowl.studies.optimisation: 91 activation parameters,
 9.2.1 penalties, 9.1 release rule) with each method from the matched bowler, and reports per
-method and seed the best objective after each generation and the evaluations needed to reach
-+0.5, +1, +2, +5 % and the thesis's +9.8 % over the baseline ball speed (None: not reached), with the
-wall time. The default method and budget of `fastbowl optimise` come from these figures
-(docs/optimise-studies.md 'Speed').
+method, constraint handling (CMA-ES: ``none`` ranks by the penalised ball speed, ``al`` by
+pycma's augmented Lagrangian on the ball speed and the rows as constraints) and seed the best
+objective (always the thesis's penalised ball speed) after each generation and the evaluations
+needed to reach +0.5, +1, +2, +3, +5, +8 % and the thesis's +9.8 % over the baseline ball speed
+(None: not reached), with the wall time, CPU time and load average. The default method of
+`fastbowl optimise` comes from these figures (docs/optimise-studies.md 'Speed').
 """
 
 from __future__ import annotations
@@ -22,19 +26,32 @@ from pathlib import Path
 from fastbowl.optimise import minimize
 from fastbowl.simulate.simulator import Simulator
 from fastbowl.studies import optimisation as O
+from fastbowl.studies.release import with_landing_rule
 
-GAINS = (0.5, 1.0, 2.0, 5.0, 9.8)
+GAINS = (0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 9.8)
 
 
 def technique_score(work: str):
     src = O.bowler_file_of("felton2014")
     matched = Simulator(str(src), "torque")
     cons = O.matched_constraints(matched)
-    f = O.with_release_rule(src, Path(work) / "base.toml", cons.landing_distance_m,
-                            cons.ground_height_m)
+    f = Path(work) / "base.toml"
+    with_landing_rule(src, cons.landing_distance_m, ground_height=cons.ground_height_m, dest=f)
     sim = Simulator(str(f), "torque")
     table = O.study_table("technique", cons)
     return O.BallSpeedScore(sim, table, cons), table
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and its (finished or running) workers."""
+    t = os.times()
+    own = t.user + t.system + t.children_user + t.children_system
+    try:
+        import psutil
+
+        return own + sum(sum(c.cpu_times()[:2]) for c in psutil.Process().children(recursive=True))
+    except Exception:   # psutil missing or a child gone: the finished children are counted
+        return own
 
 
 def main(argv=None):
@@ -44,6 +61,8 @@ def main(argv=None):
     ap.add_argument("--seeds", default="1")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--sigma0", default="0.02", help="CMA-ES initial steps (comma list)")
+    ap.add_argument("--constraints", default="none,al",
+                    help="CMA-ES constraint handling (comma list of none, al)")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
     import tempfile
@@ -55,16 +74,17 @@ def main(argv=None):
         rows = []
         cases = []
         for method in a.methods.split(","):
-            for opt in ([{"sigma0": float(v)} for v in a.sigma0.split(",")]
+            for opt in ([{"sigma0": float(v), "constraints": None if c == "none" else c}
+                         for v in a.sigma0.split(",") for c in a.constraints.split(",")]
                         if method == "cmaes" else [{}]):
                 cases.append((method, opt))
         for method, opt in cases:
             for seed in (int(s) for s in a.seeds.split(",")):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), _cpu()
                 res = minimize(score, table.bounds, method=method, seed=seed,
                                max_evaluations=a.evaluations, workers=a.workers, x0=x0,
                                progress=False, **opt)
-                wall = time.perf_counter() - t0
+                wall, cpu = time.perf_counter() - t0, _cpu() - c0
                 best = [-h for h in res.history]
                 reach = {}
                 for g in GAINS:
@@ -72,6 +92,7 @@ def main(argv=None):
                     hit = [n for n, b in zip(res.history_nfev, best) if b >= target]
                     reach[f"+{g:g}%"] = int(hit[0]) if hit else None
                 row = dict(method=method, options=opt, seed=seed, evaluations=int(res.nfev), wall_s=wall,
+                           cpu_s=cpu, load_average=os.getloadavg(),
                            evaluations_per_s=res.nfev / wall, best_objective_mps=-float(res.fun),
                            gain_percent=100 * (-float(res.fun) - base) / base,
                            evaluations_to_gain=reach,

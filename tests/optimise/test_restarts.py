@@ -103,3 +103,10 @@ def test_broken_off_mid_restart_resumes_to_the_uninterrupted_result(tmp_path):
     assert [x.fun for x in r[1]] == [x.fun for x in w[1]]
     assert [x.history for x in r[1]] == [x.history for x in w[1]]
     assert np.array_equal(r[0].x, w[0].x) and not math.isnan(r[0].fun)
+
+
+def test_resume_of_a_missing_run_never_starts_over(tmp_path):
+    with pytest.raises(InputError, match="never starts over"):
+        minimize_until_converged(sphere, [(-1, 1)] * 2, plan=RestartPlan(10, 30, 0.1), seed=1,
+                                 method="cmaes", workers=1, checkpoint=tmp_path / "nope.sqlite",
+                                 resume=True)

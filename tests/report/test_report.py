@@ -115,7 +115,7 @@ def test_null_keys_render(tmp_path):
         "study.json": dict.fromkeys(["study", "baseline_ball_speed_mps", "optimised_ball_speed_mps",
                                      "improvement_percent", "penalties_incurred", "constraint_violations",
                                      "evaluations", "seed", "method", "wall_time_s", "thesis",
-                                     "technique", "speeds", "optimum_com_vx_mps"]),
+                                     "technique", "speeds", "optimum_com_vx_mps", "convergence"]),
     }
     folders = []
     for name, data in nulls.items():
@@ -202,7 +202,9 @@ def test_wrong_types_render(tmp_path):
                                 "bounds": "x", "score_percent": "high"},
              "match.json": {"components": [1], "joint_rms_deg": 2, "penalties": [1, 2]},
              "study.json": {"study": 5, "speeds": {"a": 1}, "technique": [1, 2], "thesis": [1],
-                            "constraint_violations": [{"x": 1}]}}
+                            "constraint_violations": [{"x": 1}],
+                            "convergence": {"restarts": "x", "budget_curve": [1, [2], [3, "a"]],
+                                            "converged": "maybe", "spread_mps": "wide"}}}
     folders = []
     for name, data in cases.items():
         d = tmp_path / name.split(".")[0]

@@ -17,8 +17,10 @@ from fastbowl.studies import optimisation as O
 
 pytestmark = pytest.mark.timeout(900)
 
-SEARCH = dict(method="cmaes", seed=3, max_evaluations=68, workers=1, scheduler=None,
-              checkpoint=None, resume=False)
+# --evaluations auto with a tiny ceiling: restarts of 8, 16 and 32 evaluations
+SEARCH = dict(method="cmaes", seed=3, max_evaluations="auto", ceiling=64, workers=1,
+              scheduler=None, checkpoint=None, resume=False)
+FIXED = dict(SEARCH, max_evaluations=17, ceiling=None)
 KEYS = ("study", "baseline_ball_speed_mps", "optimised_ball_speed_mps", "improvement_percent",
         "penalties_incurred", "constraint_violations", "evaluations", "seed", "method",
         "wall_time_s", "thesis", "technique")
@@ -35,13 +37,21 @@ def technique(tmp_path_factory):
     return d, a, b
 
 
-def test_technique_improves_without_penalties(technique):
+def test_technique_auto_records_its_restarts_without_penalties(technique):
     d, a, _ = technique
-    # (measured on the re-matched built-in bowler: +0.019 m/s, 0.05 %)
-    assert a["optimised_ball_speed_mps"] > a["baseline_ball_speed_mps"] + 0.01
-    assert a["improvement_percent"] > 0.025
+    # (restarts of 8-32 evaluations find nothing better than the start: it is kept)
+    assert a["optimised_ball_speed_mps"] >= a["baseline_ball_speed_mps"]
     assert a["penalties_incurred"] is False and a["constraint_violations"] == {}
-    assert a["evaluations"] == SEARCH["max_evaluations"]
+    conv = a["convergence"]
+    assert a["evaluations"] == sum(r["evaluations"] for r in conv["restarts"]) <= 64
+    assert [r["evaluations"] for r in conv["restarts"]][:2] == [8, 16]
+    assert conv["restarts"][0]["seed"] == SEARCH["seed"]
+    assert isinstance(conv["converged"], bool) and "0.05" in conv["criterion"]
+    assert conv["budget_curve"][-1][0] == a["evaluations"]
+    # the curve is the best so far: never falls; its end is the best restart's optimum
+    best = [b for _, b in conv["budget_curve"]]
+    assert best == sorted(best)
+    assert best[-1] == pytest.approx(max(r["optimum_mps"] for r in conv["restarts"]))
     assert a["parameters"] == 91
     on_disk = json.loads((d / "a" / "study.json").read_text())
     for k in KEYS:
@@ -60,6 +70,7 @@ def test_technique_repeats_with_its_seed(technique):
     _, a, b = technique
     assert a["optimised_ball_speed_mps"] == b["optimised_ball_speed_mps"]
     assert a["x"] == b["x"]
+    assert a["convergence"] == b["convergence"]
 
 
 def test_written_bowler_reproduces_the_optimum(technique):
@@ -108,7 +119,7 @@ def test_configuration_table_has_115_parameters():
 
 
 def test_strength_and_runup_from_a_configuration_optimum(tmp_path):
-    s = dict(SEARCH, max_evaluations=17)
+    s = FIXED
     c = O.run_study("configuration", tmp_path / "c", search=s, progress=False)
     assert c["parameters"] == 115 and c["evaluations"] == 17
     st = O.run_study("strength", tmp_path / "s", search=s, from_dir=tmp_path / "c",
@@ -136,6 +147,7 @@ def test_strength_and_runup_from_a_configuration_optimum(tmp_path):
     (["optimise", "runup", "--speeds", "5,x"], ["--speeds"]),
     (["optimise", "runup", "--speeds", "5,5"], ["--speeds", "repeat"]),
     (["optimise", "technique", "--evaluations", "0"], ["--evaluations"]),
+    (["optimise", "technique", "--ceiling", "3"], ["--ceiling"]),
     (["optimise", "technique", "--bowler", "nosuch.toml"], ["nosuch.toml"]),
 ])
 def test_bad_input(tmp_path, capsys, argv, words):
@@ -161,7 +173,7 @@ def test_cli_default_method_is_the_studies():
 
     args = build_parser().parse_args(["optimise", "technique", "--out", "x"])
     assert args.method == O.DEFAULT_METHOD
-    assert args.evaluations is None   # then O.DEFAULT_EVALUATIONS[study]
+    assert args.evaluations == O.AUTO == O.DEFAULT_EVALUATIONS["technique"]
 
 
 def test_cli_help_states_the_default_budgets():
@@ -169,5 +181,42 @@ def test_cli_help_states_the_default_budgets():
 
     sub = build_parser()._subparsers._group_actions[0].choices["optimise"]
     text = " ".join(sub.description.split())
-    for study, n in O.DEFAULT_EVALUATIONS.items():
+    for study, n in O.CEILINGS.items():
         assert f"{study} {n}" in text
+
+
+def test_fixed_budget_says_not_converged_in_the_last_line_history_and_report(tmp_path, capsys):
+    """--evaluations N: one run, convergence not tested -- the command's last line, `fastbowl
+    history` of the folder and the report all say the answer did not converge."""
+    out = tmp_path / "t"
+    assert main(["optimise", "technique", "--evaluations", "68", "--workers", "1", "--seed", "3",
+                 "--out", str(out), "--checkpoint", str(tmp_path / "t.sqlite")]) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    assert last.startswith("converged: false (NOT converged") and "fixed budget" in last
+    d = json.loads((out / "study.json").read_text())
+    # the search improves on the matched run within the caps (measured on the built-in bowler,
+    # augmented Lagrangian: 35.364 -> 35.383 m/s)
+    assert d["optimised_ball_speed_mps"] > d["baseline_ball_speed_mps"] + 0.01
+    assert d["penalties_incurred"] is False and d["evaluations"] == 68
+    assert d["convergence"]["converged"] is False and len(d["convergence"]["restarts"]) == 1
+    assert d["convergence"]["spread_mps"] is None
+    assert main(["history", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert text.strip().splitlines()[-1] == last
+    assert main(["report", str(out), "--out", str(tmp_path / "r.html")]) == 0
+    html = (tmp_path / "r.html").read_text()
+    assert "NOT converged" in html and "fixed budget (--evaluations 68)" in html
+
+
+def test_auto_checkpoint_history_and_bad_ceiling(tmp_path, capsys):
+    ck = tmp_path / "a.sqlite"
+    assert main(["optimise", "technique", "--ceiling", "24", "--workers", "1", "--out",
+                 str(tmp_path / "a"), "--checkpoint", str(ck)]) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    assert last.startswith("converged: ") and ("3 restarts" in last or "2 restarts" in last)
+    assert (tmp_path / "a-r1.sqlite").exists() and (tmp_path / "a-convergence.json").exists()
+    assert main(["history", str(ck)]) == 0   # the restarts of the checkpoint
+    assert capsys.readouterr().out.strip().splitlines()[-1] == last
+    assert main(["optimise", "technique", "--evaluations", "17", "--ceiling", "100",
+                 "--out", str(tmp_path / "b")]) == 2
+    assert "--ceiling" in capsys.readouterr().err and not (tmp_path / "b").exists()

@@ -8,12 +8,13 @@ import argparse
 
 
 def add_search_arguments(p: argparse.ArgumentParser, *, default_method: str,
-                         default_evaluations: int, methods=("sa", "ga", "cmaes"),
-                         scheduler: bool = True) -> None:
+                         default_evaluations, methods=("sa", "ga", "cmaes"),
+                         scheduler: bool = True, evaluations_type=int,
+                         evaluations_help: str | None = None) -> None:
     p.add_argument("--method", choices=methods, default=default_method,
                    help=f"optimiser (default {default_method})")
-    p.add_argument("--evaluations", type=int, default=default_evaluations, metavar="N",
-                   help=f"simulation budget (default {default_evaluations})")
+    p.add_argument("--evaluations", type=evaluations_type, default=default_evaluations, metavar="N",
+                   help=evaluations_help or f"simulation budget (default {default_evaluations})")
     p.add_argument("--seed", type=int, default=1, metavar="S", help="random seed (default 1)")
     p.add_argument("--workers", type=int, default=None, metavar="W",
                    help="local worker processes (default: all cores)")

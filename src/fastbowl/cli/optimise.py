@@ -18,9 +18,12 @@ def register(sub) -> None:
                     "activations, FFC configuration, trunk-function translations), strength "
                     "(x1.05 maximal torques, from a configuration optimum), runup (activations "
                     "per COM speed at FFC, from a configuration optimum). Writes OUT/study.json "
-                    "and OUT/bowler.toml. Default budgets (--evaluations; per speed for runup): "
-                    "technique 3000, configuration 3000, strength 2000, runup 400; reference "
-                    "docs/optimise-studies.md.",
+                    "and OUT/bowler.toml. --evaluations auto (the default): independent "
+                    "restarts (budgets doubling from a eighth of the ceiling) until the best two "
+                    "agree within 0.05 m/s and the last doubling of the budget gained less than "
+                    "0.05 m/s, within a ceiling of evaluations (per speed for runup): technique "
+                    "24000, configuration 36000, strength 24000, runup 4000; --evaluations N: one "
+                    "run of N. Reference docs/optimise-studies.md.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("study", metavar="STUDY", choices=("technique", "configuration", "strength", "runup"),
                    help="technique | configuration | strength | runup")
@@ -30,8 +33,24 @@ def register(sub) -> None:
                    help="the configuration study's output folder (strength, runup)")
     p.add_argument("--speeds", default="4.5,5.0,5.5,6.0,6.5,7.0",
                    help="runup: horizontal COM velocities at FFC (m/s)")
-    add_search_arguments(p, default_method="cmaes", default_evaluations=None)
+    add_search_arguments(p, default_method="cmaes", default_evaluations="auto",
+                         evaluations_type=_evaluations,
+                         evaluations_help="'auto' (restarts until converged, within the study's "
+                                          "ceiling) or a fixed budget N >= 1")
+    p.add_argument("--ceiling", type=int, default=None, metavar="N",
+                   help="--evaluations auto: the ceiling of evaluations in all (per speed for "
+                        "runup; default: the study's, see above)")
     p.set_defaults(func=run)
+
+
+def _evaluations(text):
+    """'auto' or an integer (checked >= 1 in run, as an InputError)."""
+    if str(text).strip().lower() == "auto":
+        return "auto"
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be 'auto' or an integer, got {text!r}") from None
 
 
 def run(args) -> int:
@@ -44,14 +63,25 @@ def run(args) -> int:
     speeds = O.parse_speeds(args.speeds)
     if args.evaluations is None:
         args.evaluations = O.DEFAULT_EVALUATIONS[args.study]
-    if args.evaluations < 1:
-        raise InputError(None, "--evaluations", f"must be >= 1, got {args.evaluations}")
+    if args.evaluations != O.AUTO and args.evaluations < 1:
+        raise InputError(None, "--evaluations", f"must be 'auto' or >= 1, got {args.evaluations}")
+    if args.ceiling is not None:
+        if args.evaluations != O.AUTO:
+            raise InputError(None, "--ceiling", "only with --evaluations auto")
+        if args.ceiling < 8:
+            raise InputError(None, "--ceiling", f"must be >= 8, got {args.ceiling}")
     if args.seed < 0:
         raise InputError(None, "--seed", f"must be >= 0, got {args.seed}")
-    data = O.run_study(args.study, args.out, bowler=args.bowler, search=search_kwargs(args),
+    search = search_kwargs(args)
+    if args.ceiling is not None:
+        search["ceiling"] = args.ceiling
+    data = O.run_study(args.study, args.out, bowler=args.bowler, search=search,
                        from_dir=args.from_dir, speeds=speeds, plot=args.plot)
     keys = ("study", "baseline_ball_speed_mps", "optimised_ball_speed_mps", "improvement_percent",
             "penalties_incurred", "evaluations", "method", "seed", "wall_time_s")
-    print(json.dumps({k: data[k] for k in keys}, indent=2))
+    out = {k: data[k] for k in keys}
+    out["converged"] = data["convergence"]["converged"]
+    print(json.dumps(out, indent=2))
     print(f"wrote {args.out}/study.json and {args.out}/bowler.toml")
+    print(O.convergence_line(data["convergence"]))
     return 0

@@ -117,8 +117,9 @@ class CMAES(Optimiser):
         if o["constraints"] == "al":
             self.wants_components = True
             self._told: dict = {}
+            # (logging=0: pycma's AL would otherwise write outcmaes/ files)
             self.cfun = cma.ConstrainedFitnessAL(_Told(self._told, 0), _Told(self._told, 1),
-                                                 dimension=len(x0), archives=False)
+                                                 dimension=len(x0), archives=False, logging=0)
 
     def ask(self, budget):
         if self.pending is None:

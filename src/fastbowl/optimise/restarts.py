@@ -14,7 +14,7 @@ which both hold (:func:`convergence_check`):
 or when the next restart's budget would pass ``ceiling`` evaluations in all (then the answer is
 reported as not converged). Each restart has its own checkpoint (``FILE-r1.sqlite``,
 ``FILE-r2.sqlite``, ...), so an interrupted run resumes (finished restarts are read back, the
-broken one continues), and every choice follows from ``seed``: the same seed gives the same
+broken one continues; the first restart's file must exist), and every choice follows from ``seed``: the same seed gives the same
 restarts, the same stop and the same answer.
 """
 
@@ -139,7 +139,9 @@ def minimize_until_converged(fun, bounds, *, plan: RestartPlan, seed: int = 0, c
         elif pop0 is not None:
             kw["popsize"] = pop0
         ck = checkpoint_for(checkpoint, f"r{k + 1}")
-        again = bool(resume and ck is not None and Path(ck).exists())
+        # a resumed run never starts over: the first restart's file must exist, later ones
+        # may not have been reached
+        again = bool(resume and ck is not None and (k == 0 or Path(ck).exists()))
         r = minimize(fun, bounds, seed=s, max_evaluations=budget, checkpoint=ck, resume=again, **kw)
         results.append(r)
         seeds.append(s)

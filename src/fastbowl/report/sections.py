@@ -224,6 +224,13 @@ def _thesis_study(d: dict) -> dict:
     return {**own, **{k: v for k, v in rec.items() if v is not None}}
 
 
+def _converged_cell(d: dict) -> str:
+    conv = _dict(d.get("convergence"))
+    if not conv:
+        return NOT_RECORDED
+    return "yes" if conv.get("converged") is True else "<b>NOT converged</b>"
+
+
 def study_rows(folders) -> list:
     rows = []
     for f in folders:
@@ -235,18 +242,18 @@ def study_rows(folders) -> list:
                          beside(d.get("optimised_ball_speed_mps"), None, 1)
                          + f" at {beside(d.get('optimum_com_vx_mps'), th.get('optimum_com_vx_mps'), 2, 1)} m/s",
                          beside(d.get("improvement_percent"), th.get("improvement_percent"), 1),
-                         esc(th.get("source", ""))])
+                         _converged_cell(d), esc(th.get("source", ""))])
         else:
             rows.append([esc(d.get("study")),
                          beside(d.get("baseline_ball_speed_mps"), th.get("baseline_ball_speed_mps"), 2, 1),
                          beside(d.get("optimised_ball_speed_mps"), th.get("optimised_ball_speed_mps"), 2, 1),
                          beside(d.get("improvement_percent"), th.get("improvement_percent"), 1),
-                         esc(th.get("source", ""))])
+                         _converged_cell(d), esc(th.get("source", ""))])
     return rows
 
 
 STUDY_HEAD = ["study", "baseline ball speed (m/s)", "optimised ball speed (m/s)", "improvement (%)",
-              "thesis source"]
+              "search converged", "thesis source"]
 
 
 def technique_html(tech) -> str:
@@ -272,10 +279,39 @@ def technique_html(tech) -> str:
     return table(["feature (units in its name)", "baseline", "optimum"], rows)
 
 
+def convergence_html(conv) -> str:
+    """Whether the study's answer converged (study.json ``convergence``), its restarts and the
+    best ball speed against the evaluations spent."""
+    conv = _dict(conv)
+    if not conv:
+        return f"<p>convergence: {NOT_RECORDED} (a study of an earlier version)</p>"
+    ok = conv.get("converged") is True
+    out = ("<p><b>" + ("converged" if ok else "NOT converged: the answer may still depend on the "
+                                              "budget and the seed")
+           + "</b>. Criterion: " + esc(conv.get("criterion", "")) + ".</p>")
+    rows = [[str(i + 1), fmt(r.get("seed"), 0), fmt(r.get("evaluations"), 0), fmt(r.get("optimum_mps"), 3)]
+            for i, r in enumerate(conv.get("restarts") or []) if isinstance(r, dict)]
+    if rows:
+        out += table(["restart", "seed", "evaluations", "optimum (m/s)"], rows)
+    out += (f"<p>best two restarts apart: {fmt(conv.get('spread_mps'), 3)} m/s; the last doubling of "
+            f"the budget gained {fmt(conv.get('last_doubling_gain_mps'), 3)} m/s.</p>")
+    curve = [c for c in (conv.get("budget_curve") or []) if isinstance(c, (list, tuple)) and len(c) == 2
+             and _num(c[0]) and _num(c[1])]
+    if curve:
+        step = max(1, len(curve) // 10)
+        pick = curve[step - 1::step]
+        if pick[-1] != curve[-1]:
+            pick.append(curve[-1])
+        out += table(["evaluations (the restarts' one after another)", "best ball speed (m/s)"],
+                     [[fmt(n, 0), fmt(b, 3)] for n, b in pick], numeric_from=0)
+    return out
+
+
 def study_section(f: OutputFolder, anim_id: str) -> str:
     d = f.data
     out = ("<h3>Result (the thesis's chapter 9, thesis values in grey)</h3>"
            + table(STUDY_HEAD, study_rows([f])))
+    out += "<h3>Convergence of the search</h3>" + convergence_html(d.get("convergence"))
     out += "<h3>Technique, baseline and optimum</h3>" + technique_html(d.get("technique"))
     speeds = d.get("speeds")
     if d.get("study") == "runup" or speeds:
@@ -305,7 +341,7 @@ def study_section(f: OutputFolder, anim_id: str) -> str:
                                  "improvement_percent", "penalties_incurred", "constraint_violations",
                                  "evaluations", "seed", "method", "wall_time_s", "thesis", "technique",
                                  "speeds", "optimum_com_vx_mps", "fastbowl_version", "bowler",
-                                 "command_line", "bowler_sha256", "date"})
+                                 "command_line", "bowler_sha256", "date", "convergence"})
 
 
 QUESTION_FIGURES = {

@@ -39,16 +39,17 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
-import tomlkit
 
 from fastbowl.bowler import load_bowler
 from fastbowl.errors import InputError
 from fastbowl.model import layout as L
 from fastbowl.muscles.activation import activation_bounds
 from fastbowl.muscles.layout import ACTIONS
+from fastbowl.optimise.restarts import checkpoint_for
 from fastbowl.scoring import PenaltyRule, apply_penalties, optimisation_table, penalty_quantities
 from fastbowl.simulate.simulator import ACT_COLUMNS, IC_NAMES, Simulator
 from fastbowl.studies.parameters import Parameter, ParameterTable
+from fastbowl.studies.release import with_landing_rule
 
 STUDIES = ("technique", "configuration", "strength", "runup")
 
@@ -114,8 +115,28 @@ DEFAULT_METHOD = "cmaes"
 #: method options of the studies: CMA-ES starts from the study's starting bowler with a step of
 #: 0.02 of each box (pycma's 0.25 puts nearly every sample far beyond the 9.2.1 caps: the matched
 #: run sits on them, and 0.25 overshoots the bowling-shoulder peak by 100-500 deg/s, each -1 m/s)
-METHOD_OPTIONS = {"cmaes": {"sigma0": 0.02}, "ga": {}, "sa": {}}
-DEFAULT_EVALUATIONS = {"technique": 3000, "configuration": 3000, "strength": 2000, "runup": 400}
+#: and handles the 9.2.1 rows as constraints (pycma's augmented Lagrangian; BallSpeedScore gives
+#: it the ball speed and each row's |per_unit| x (quantity - bound)); the reported objective is
+#: the thesis's penalised ball speed whichever handler ranks the samples
+METHOD_OPTIONS = {"cmaes": {"sigma0": 0.02, "constraints": "al"}, "ga": {}, "sa": {}}
+#: --evaluations auto (the default): restarts until converged (fastbowl.optimise.restarts).
+#: Ceilings: 10 min on 2 cores at the studies' 40 evaluations/s (the augmented-Lagrangian
+#: technique study, 30,000 evaluations in 744 s with --workers 2 on the idle 2-core machine)
+#: = 24,000 evaluations; configuration (115 parameters) 15 min = 36,000; runup per speed
+#: 24,000 / 6 speeds = 4,000. First budget ceiling / 8, doubling: three restarts fit (7/8).
+CONVERGENCE_TOLERANCE_MPS = 0.05
+CEILINGS = {"technique": 24000, "configuration": 36000, "strength": 24000, "runup": 4000}
+AUTO = "auto"
+DEFAULT_EVALUATIONS = {k: AUTO for k in STUDIES}
+
+
+def restart_plan(study: str, ceiling: int | None = None):
+    """The restart plan of ``--evaluations auto`` for a study (``ceiling``: another ceiling)."""
+    from fastbowl.optimise.restarts import RestartPlan
+
+    c = int(CEILINGS[study] if ceiling is None else ceiling)
+    return RestartPlan(first_budget=max(1, c // 8), ceiling=c,
+                       tolerance=CONVERGENCE_TOLERANCE_MPS)
 
 
 # ---- constraints (9.1, 9.2.1, 6.2.2) ---------------------------------------------------------
@@ -230,12 +251,29 @@ class BallSpeedScore:
             speed = 0.0
         return speed + total, per, r
 
+    def constraint_values(self, quantities: dict) -> list[float]:
+        """Each penalty row as a constraint g <= 0: |per_unit| x (quantity - bound), in m/s of
+        ball speed (what the penalty would cost per unit beyond, times the excess)."""
+        return [abs(row.per_unit) * (float(quantities[row.quantity]) - row.bound)
+                for row in self.rules]
+
     def __call__(self, x):
-        obj, per, r = self.evaluate(x)
+        r = self.sim.run(**{**self.fixed, **self.table.kwargs(x, self.sim)}, observe="summary")
+        q = penalty_quantities(r)
+        total, per = apply_penalties(q, self.rules)
+        speed = float(r.summary["ball_release_speed_mps"]) if r.summary["released"] else 0.0
+        if not math.isfinite(speed):
+            speed = 0.0
         comp = {"ball_speed_mps": float(r.summary["ball_release_speed_mps"] or 0.0),
                 "penalty_mps": float(sum(per.values()))}
         comp.update({k: v for k, v in per.items() if v})
-        return -obj, comp
+        # for the constraint-aware search (CMA-ES constraints="al"): the objective without the
+        # penalties and each row as a constraint
+        g = self.constraint_values(q)
+        comp["al_objective"] = -speed
+        # (a row whose bound is +inf -- a cap removed -- is never active; nan: as broken)
+        comp["al_constraints"] = [v if math.isfinite(v) else (-1e6 if v < 0 else 1e6) for v in g]
+        return -(speed + total), comp
 
 
 # ---- measured features ------------------------------------------------------------------------
@@ -314,21 +352,6 @@ def compare_claims(study: str, base: dict, best: dict) -> list[dict]:
 
 # ---- bowler files --------------------------------------------------------------------------------
 
-def with_release_rule(src: Path, dest: Path, landing_distance: float, ground: float = 0.0,
-                      how: str = "") -> Path:
-    """Copy the bowler TOML ``src`` to ``dest`` with the 9.1 release rule (landing distance)."""
-    doc = tomlkit.parse(Path(src).read_text())
-    rel = doc["release"]
-    rel["rule"] = "landing_distance"
-    rel["landing_distance"] = float(landing_distance)
-    rel["ground_height"] = float(ground)
-    if how:
-        rel["source"] = f"{how}; before: {rel.get('source', '')}"
-    dest.write_text(tomlkit.dumps(doc))
-    load_bowler(str(dest))
-    return dest
-
-
 def _write_fixed(src: Path, dest: Path, table: ParameterTable, x, how: str) -> Path:
     """``src`` with fixed study values (strength scales, run-up speed) written in."""
     from fastbowl.studies.write_bowler import write_bowler
@@ -391,30 +414,101 @@ def parse_speeds(text: str) -> tuple[float, ...]:
     return v
 
 
-def _checkpoint_for(checkpoint, tag: str | None):
-    if checkpoint is None or tag is None:
-        return checkpoint
-    p = Path(checkpoint)
-    return str(p.with_name(f"{p.stem}-{tag}{p.suffix}"))
+#: (the name the 10.3 questions, studies/question_runs.py, import)
+_checkpoint_for = checkpoint_for
 
 
 def _optimise(score, table, search: dict, progress, checkpoint):
+    """One search of a fixed budget (the 10.3 questions' optimisations): the OptimizeResult."""
+    return search_study(score, table, search, progress, checkpoint, "technique")[0]
+
+
+def search_study(score, table, search: dict, progress, checkpoint, study: str):
+    """The search of one study (one run speed): (best OptimizeResult, convergence dict).
+
+    ``search["max_evaluations"]`` "auto" (or None): restarts until converged
+    (``restart_plan``); a number N: one run of N evaluations (its convergence: not tested)."""
     from fastbowl.optimise import minimize
+    from fastbowl.optimise.restarts import (convergence_check, minimize_until_converged,
+                                            restart_seed)
 
     kw = dict(search)
-    kw["checkpoint"] = checkpoint
-    if kw.get("resume") and checkpoint is not None and not Path(checkpoint).exists():
-        kw["resume"] = False   # a runup speed not reached before the interruption
+    budget = kw.pop("max_evaluations", None)
+    kw.pop("checkpoint", None)
+    resume = bool(kw.pop("resume", False))
+    ceiling = kw.pop("ceiling", None)
     # every method starts from the study's starting bowler (GA: put into the first population)
     opts = dict(METHOD_OPTIONS.get(kw["method"], {}))
-    return minimize(score, table.bounds, progress=progress, x0=table.start(score.sim), **opts, **kw)
+    opts.update(kw.pop("method_options", None) or {})
+    x0 = table.start(score.sim)
+    tol = CONVERGENCE_TOLERANCE_MPS
+    if budget in (None, AUTO):
+        plan = restart_plan(study, ceiling)
+        criterion = plan.criterion() + " (m/s)"
+        done: list = []
+
+        def so_far(k, r):
+            # the evidence so far beside the checkpoint, for `fastbowl history CHECKPOINT`
+            done.append(r)
+            if checkpoint is not None:
+                from fastbowl.io import write_json
+
+                seeds_k = [restart_seed(int(kw["seed"]), i) for i in range(len(done))]
+                write_json(Path(checkpoint_for(checkpoint, "convergence")).with_suffix(".json"),
+                           _convergence(done, seeds_k, convergence_check(done, tol), criterion))
+
+        best, results, check, seeds = minimize_until_converged(
+            score, table.bounds, plan=plan, checkpoint=checkpoint, resume=resume,
+            progress=progress, x0=x0, on_restart=so_far, **opts, **kw)
+    else:
+        best = minimize(score, table.bounds, max_evaluations=int(budget), checkpoint=checkpoint,
+                        resume=resume, progress=progress, x0=x0, **opts, **kw)
+        results, seeds = [best], [int(kw["seed"])]
+        check = convergence_check(results, tol)
+        criterion = (f"fixed budget (--evaluations {int(budget)}): one run, convergence not "
+                     f"tested (--evaluations auto tests it)")
+    return best, _convergence(results, seeds, check, criterion)
+
+
+def _convergence(results, seeds, check, criterion) -> dict:
+    """study.json's ``convergence`` (m/s: minus the minimised score)."""
+    return {
+        "converged": bool(check["converged"]),
+        "criterion": criterion,
+        "restarts": [{"seed": int(sd), "evaluations": int(r.nfev), "optimum_mps": -float(r.fun),
+                      "message": r.message} for sd, r in zip(seeds, results)],
+        "spread_mps": check["spread"],
+        # (the score is minus the objective: a fall of the score is the same rise of m/s)
+        "last_doubling_gain_mps": check["last_doubling_gain"],
+        "tolerance_mps": CONVERGENCE_TOLERANCE_MPS,
+        "budget_curve": [[int(n), -float(b)] for n, b in check["curve"]],
+    }
+
+
+def convergence_line(conv: dict) -> str:
+    """One line saying whether the answer converged, and the evidence."""
+    n = len(conv.get("restarts") or [])
+    spread = conv.get("spread_mps")
+    gain = conv.get("last_doubling_gain_mps")
+    bits = [f"{n} restart{'s' if n != 1 else ''}"]
+    if spread is not None:
+        bits.append(f"best two {spread:.3f} m/s apart")
+    if gain is not None:
+        bits.append(f"last doubling of the budget gained {gain:.3f} m/s")
+    word = "true" if conv.get("converged") else "false (NOT converged: the answer may still " \
+                                                 "depend on the budget and the seed)"
+    return f"converged: {word}; " + ", ".join(bits) + f" [{conv.get('criterion', '')}]"
 
 
 def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=None,
-              speeds=RUNUP_SPEEDS, plot: bool = False, progress=None) -> dict:
+              speeds=RUNUP_SPEEDS, plot: bool = False, progress=None,
+              edit_constraints=None) -> dict:
     """Run one study; write OUT/study.json and OUT/bowler.toml (and figures with ``plot``),
-    all or nothing. ``search``: ``minimize`` keyword arguments (method, seed, max_evaluations,
-    workers, scheduler, checkpoint, resume)."""
+    all or nothing. ``search``: ``minimize`` keyword arguments (method, seed, max_evaluations
+    -- "auto" or a number --, workers, scheduler, checkpoint, resume; ``ceiling``: another
+    ceiling for "auto"). ``edit_constraints``: a function of the matched ``Constraints``
+    returning those to use (the ablations of bench/ablation.py: a cap removed is an infinite
+    bound or an empty wrist-cap dict)."""
     from fastbowl.io import atomic_output_dir, write_json
     from fastbowl.studies.write_bowler import write_bowler
 
@@ -434,10 +528,13 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
             matched = Simulator(str(src), "torque")
             matched_run = matched.run(observe="full")
             cons = matched_constraints(matched, matched_run)
-            base_file = with_release_rule(
-                src, work / "base.toml", cons.landing_distance_m, cons.ground_height_m,
-                f"fastbowl optimise {study}: 9.1 release rule, the matched run's landing "
-                f"distance {cons.landing_distance_m:.4f} m")
+            if edit_constraints is not None:
+                cons = edit_constraints(cons)
+            base_file = work / "base.toml"
+            with_landing_rule(src, cons.landing_distance_m, ground_height=cons.ground_height_m,
+                              dest=base_file,
+                              how=f"fastbowl optimise {study}: 9.1 release rule, the matched "
+                                  f"run's landing distance {cons.landing_distance_m:.4f} m")
             matched_summary = {k: matched_run.summary[k] for k in
                                ("ball_release_speed_mps", "landing_distance_m", "release_time_s")}
         else:
@@ -466,8 +563,9 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
         baseline = {"ball_speed_mps": float(b_run.summary["ball_release_speed_mps"]),
                     "objective_mps": b_obj, "penalties": {k: v for k, v in b_per.items() if v}}
         if study != "runup":
-            res = _optimise(score, table, search, progress, search.get("checkpoint"))
-            runs = [(None, sim, score, res)]
+            res, conv = search_study(score, table, search, progress, search.get("checkpoint"),
+                                     study)
+            runs = [(None, sim, score, res, conv)]
         else:
             runs = []
             vx0 = float(sim.bowler["initial"]["com_velocity"][0])
@@ -477,11 +575,17 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
                                  f"fastbowl optimise runup: COM vx at FFC {v} m/s (9.4)")
                 s_v = Simulator(str(f), "torque")
                 sc_v = BallSpeedScore(s_v, table, cons)
-                res = _optimise(sc_v, table, search, progress,
-                                _checkpoint_for(search.get("checkpoint"), tag))
-                runs.append((v, s_v, sc_v, res))
+                ck = checkpoint_for(search.get("checkpoint"), tag)
+                s_search = search
+                if runs and search.get("resume") and ck is not None:
+                    first = ck if search.get("max_evaluations") not in (None, AUTO) \
+                        else checkpoint_for(ck, "r1")
+                    if not Path(first).exists():
+                        s_search = dict(search, resume=False)   # a speed not reached before
+                res, conv = search_study(sc_v, table, s_search, progress, ck, study)
+                runs.append((v, s_v, sc_v, res, conv))
         per_run = []
-        for v, s_v, sc_v, res in runs:
+        for v, s_v, sc_v, res, conv in runs:
             x = np.asarray(res.x, float)
             obj, per, r = sc_v.evaluate(x, observe="full")
             # the start is a candidate too (CMA-ES does not score its mean): on a short budget
@@ -492,12 +596,20 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
             if kept:
                 x, obj, per, r = x_s, obj_s, per_s, r_s
             per_run.append(dict(v=v, sim=s_v, score=sc_v, res=res, x=x, obj=obj, per=per, run=r,
-                                start_kept=bool(kept)))
+                                start_kept=bool(kept), conv=conv))
         best = max(per_run, key=lambda d: d["obj"])
-        nfev = int(sum(d["res"].nfev for d in per_run))
+        nfev = int(sum(r["evaluations"] for d in per_run for r in d["conv"]["restarts"]))
+        convergence = dict(best["conv"])
+        if study == "runup":
+            # the answer is the whole curve: converged when every speed converged
+            convergence["converged"] = all(d["conv"]["converged"] for d in per_run)
+            convergence["speeds"] = [{"com_vx_mps": d["v"], "converged": d["conv"]["converged"],
+                                      "spread_mps": d["conv"]["spread_mps"],
+                                      "restarts": d["conv"]["restarts"]} for d in per_run]
         method = search["method"]
         seed = int(search["seed"])
-        how = (f"fastbowl optimise {study}, {method} seed {seed}, {nfev} evaluations, ball "
+        how = (f"fastbowl optimise {study}, {method} seed {seed}, {nfev} evaluations "
+               f"({'converged' if convergence['converged'] else 'not converged'}), ball "
                f"{float(best['run'].summary['ball_release_speed_mps']):.3f} m/s")
         # the optimum as written (bowler.toml): what `fastbowl simulate` gives is what is reported
         written = work / "optimum.toml"
@@ -527,6 +639,7 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
             "seed": seed,
             "method": method,
             "wall_time_s": wall,
+            "convergence": convergence,
             "parameters": len(table),
             "thesis": th,
             "technique": {"baseline": b_feat, "optimum": o_feat,
@@ -553,7 +666,9 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
                                "front_knee_min_deg": technique_features(d["run"])["front_knee_min_deg"],
                                "trunk_flexion_ffc_to_release_deg":
                                    technique_features(d["run"])["trunk_flexion_ffc_to_release_deg"],
-                               "evaluations": int(d["res"].nfev)} for d in per_run]
+                               "evaluations": int(sum(r["evaluations"]
+                                                      for r in d["conv"]["restarts"])),
+                               "converged": d["conv"]["converged"]} for d in per_run]
             data["optimum_com_vx_mps"] = best["v"]
             data["baseline_com_vx_mps"] = float(sim.bowler["initial"]["com_velocity"][0])
         with atomic_output_dir(out) as tmp:
