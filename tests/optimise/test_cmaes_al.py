@@ -76,3 +76,9 @@ def test_unknown_constraint_handler_is_refused():
     with pytest.raises(InputError, match="constraints"):
         minimize(disk, BOUNDS, method="cmaes", seed=0, max_evaluations=10, workers=1,
                  constraints="repair")
+
+
+def test_al_writes_no_files(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)   # pycma's AL logs to ./outcmaes/ unless told not to
+    minimize(disk, BOUNDS, method="cmaes", seed=0, max_evaluations=200, workers=1, constraints="al")
+    assert list(tmp_path.iterdir()) == []
