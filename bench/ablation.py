@@ -130,8 +130,12 @@ def run_row(row, study, work: Path, search: dict, rematched) -> dict:
         return {"row": row, "study": study, "run": False,
                 "why": "not run: give --rematched BOWLER (the bowler.toml of `fastbowl match --seed S`)"}
     bowler, edit = setup
-    s = dict(search, checkpoint=str(work / f"{tag}.sqlite"))
-    s["resume"] = True   # restarts finished before an interruption are read back
+    from fastbowl.optimise.restarts import checkpoint_for
+
+    ck = work / f"{tag}.sqlite"
+    first = ck if search["max_evaluations"] != "auto" else Path(checkpoint_for(ck, "r1"))
+    # an interrupted row continues (finished restarts are read back)
+    s = dict(search, checkpoint=str(ck), resume=first.exists())
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         d = O.run_study(study, Path(tmp) / "out", bowler=str(bowler), search=s, progress=False,

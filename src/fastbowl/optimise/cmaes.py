@@ -117,9 +117,20 @@ class CMAES(Optimiser):
         if o["constraints"] == "al":
             self.wants_components = True
             self._told: dict = {}
-            # (logging=0: pycma's AL would otherwise write outcmaes/ files)
             self.cfun = cma.ConstrainedFitnessAL(_Told(self._told, 0), _Told(self._told, 1),
                                                  dimension=len(x0), archives=False, logging=0)
+            # pycma's AugmentedLagrangian makes file loggers (./outcmaes/) when it is built,
+            # whatever ``logging`` says later; its own switch is the module's ``_Logger``
+            # (constraints_handler: "assign _Logger = cma.logger.LoggerDummy to turn off
+            # logging"): build it with the dummy, then put the module back as it was
+            from cma import constraints_handler as ch
+            from cma.logger import LoggerDummy
+
+            real, ch._Logger = ch._Logger, LoggerDummy
+            try:
+                _ = self.cfun.al
+            finally:
+                ch._Logger = real
 
     def ask(self, budget):
         if self.pending is None:
