@@ -203,6 +203,8 @@ class CMAES(Optimiser):
         self.cfun = state.get("cfun")
         if self.cfun is not None:
             self._told = self.cfun.fun.table
+            if self.cfun._al is not None:   # (a run file of a version that logged to files)
+                self.cfun._al.logging = 0
         self.stop_reason = state["stop_reason"]
 
     def summary(self):
