@@ -148,6 +148,7 @@ def test_strength_and_runup_from_a_configuration_optimum(tmp_path):
     (["optimise", "runup", "--speeds", "5,5"], ["--speeds", "repeat"]),
     (["optimise", "technique", "--evaluations", "0"], ["--evaluations"]),
     (["optimise", "technique", "--ceiling", "3"], ["--ceiling"]),
+    (["optimise", "technique", "--method", "ga", "--constraints", "penalties"], ["--constraints"]),
     (["optimise", "technique", "--bowler", "nosuch.toml"], ["nosuch.toml"]),
 ])
 def test_bad_input(tmp_path, capsys, argv, words):

@@ -37,6 +37,10 @@ def register(sub) -> None:
                          evaluations_type=_evaluations,
                          evaluations_help="'auto' (restarts until converged, within the study's "
                                           "ceiling) or a fixed budget N >= 1")
+    p.add_argument("--constraints", choices=("al", "penalties"), default="al",
+                   help="cmaes: how the search ranks its samples -- al: the 9.2.1 rows as "
+                        "constraints (augmented Lagrangian), penalties: by the penalised ball "
+                        "speed; the reported objective is the penalised ball speed either way")
     p.add_argument("--ceiling", type=int, default=None, metavar="N",
                    help="--evaluations auto: the ceiling of evaluations in all (per speed for "
                         "runup; default: the study's, see above)")
@@ -75,6 +79,11 @@ def run(args) -> int:
     search = search_kwargs(args)
     if args.ceiling is not None:
         search["ceiling"] = args.ceiling
+    if args.constraints != "al":
+        if args.method != "cmaes":
+            raise InputError(None, "--constraints", "only with --method cmaes (the GA and SA "
+                                                    "rank by the penalised ball speed)")
+        search["method_options"] = {"constraints": None}
     data = O.run_study(args.study, args.out, bowler=args.bowler, search=search,
                        from_dir=args.from_dir, speeds=speeds, plot=args.plot)
     keys = ("study", "baseline_ball_speed_mps", "optimised_ball_speed_mps", "improvement_percent",

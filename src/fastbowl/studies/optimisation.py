@@ -650,6 +650,8 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
             "matched": matched_summary,
             "baseline": baseline,
             "search": {"method": method, "seed": seed,
+                       "options": {**METHOD_OPTIONS.get(method, {}),
+                                   **(search.get("method_options") or {})},
                        "max_evaluations": search.get("max_evaluations"),
                        "messages": [d["res"].message for d in per_run],
                        "history": [list(map(float, d["res"].history)) for d in per_run],
