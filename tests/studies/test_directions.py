@@ -61,3 +61,29 @@ def test_knee_direction_sentence_matches_the_runs(sim):
     # the anatomical knee angle grows as the knee straightens (180 deg straight)
     phrase = "a straighter knee, faster" if up > down else "a straighter knee, slower"
     assert phrase in DOC.read_text()
+
+
+def test_com_direction_sentence_matches_the_runs(sim):
+    """Section 5: a flatter approach (COM moving less steeply down at FFC) keeps the front knee
+    straighter but costs ball speed."""
+    import math
+
+    vx, vy = (float(v) for v in sim.bowler["initial"]["com_velocity"][:2])
+    speed, angle = math.hypot(vx, vy), math.atan2(vy, vx)
+    assert angle < 0   # moving down at FFC
+
+    def at(deg):
+        a = math.radians(deg)
+        off = _offset("com_vx", speed * math.cos(a) - vx) + _offset("com_vy", speed * math.sin(a) - vy)
+        r = sim.run(initial=off, observe="full")
+        t = np.asarray(r.time)
+        knee = np.degrees(np.asarray(r.joint_angles["front_knee"])[t <= r.release_time + 1e-12])
+        return r.summary["ball_release_speed_mps"], knee.min()
+
+    flat, nominal = at(math.degrees(angle) + 10.0), at(math.degrees(angle))
+    text = " ".join(DOC.read_text().split())
+    claim = "A flatter approach (the COM moving less steeply down at FFC) keeps the front knee straighter"
+    assert claim in text
+    assert flat[1] > nominal[1]          # the knee minimum is larger: straighter
+    assert "but costs ball speed" in text
+    assert flat[0] < nominal[0]
