@@ -100,6 +100,16 @@ def test_constraints_are_scored_not_crashes():
     obj, per, r = O.BallSpeedScore(sim, table, tight).evaluate(table.start(sim))
     assert per["bowling_shoulder_peak_angular_velocity_deg_s"] == pytest.approx(-10.0, abs=1e-6)
     assert obj == pytest.approx(r.summary["ball_release_speed_mps"] - 10.0, abs=1e-6)
+    # the same run as the search sees it: the penalised score, and for the constraint-aware
+    # search the ball speed and each row as a constraint g = |per_unit| (quantity - bound)
+    tight_score = O.BallSpeedScore(sim, table, tight)
+    f, comp = tight_score(table.start(sim))
+    assert f == pytest.approx(-obj, abs=1e-9)
+    assert comp["al_objective"] == pytest.approx(-r.summary["ball_release_speed_mps"], abs=1e-9)
+    g = dict(zip((row.quantity for row in tight_score.rules), comp["al_constraints"]))
+    assert g["bowling_shoulder_peak_angular_velocity_deg_s"] == pytest.approx(10.0, abs=1e-6)
+    assert g["bowling_wrist_peak_angular_velocity_deg_s"] <= 1e-6   # on its cap (matched peak)
+    assert g["not_released"] == 0.0
     # a run stopped (max_time 50 ms) before the ball is released
     short = Simulator(str(src), "torque", t_max=0.05)
     obj, per, r = O.BallSpeedScore(short, table, tight).evaluate(table.start(short))

@@ -245,11 +245,17 @@ class BallSpeedScore:
         """(objective m/s, {penalty quantity: penalty}, result) of a run with these
         Simulator.run arguments (and the score's ``fixed`` ones)."""
         r = self.sim.run(**{**self.fixed, **kwargs}, observe=observe)
-        total, per = apply_penalties(penalty_quantities(r), self.rules)
+        speed, total, per, _ = self._scored(r)
+        return speed + total, per, r
+
+    def _scored(self, r):
+        """(ball speed m/s, 0 if not released; total penalty; penalty per row; quantities)."""
+        q = penalty_quantities(r)
+        total, per = apply_penalties(q, self.rules)
         speed = float(r.summary["ball_release_speed_mps"]) if r.summary["released"] else 0.0
         if not math.isfinite(speed):
             speed = 0.0
-        return speed + total, per, r
+        return speed, total, per, q
 
     def constraint_values(self, quantities: dict) -> list[float]:
         """Each penalty row as a constraint g <= 0: |per_unit| x (quantity - bound), in m/s of
@@ -259,20 +265,16 @@ class BallSpeedScore:
 
     def __call__(self, x):
         r = self.sim.run(**{**self.fixed, **self.table.kwargs(x, self.sim)}, observe="summary")
-        q = penalty_quantities(r)
-        total, per = apply_penalties(q, self.rules)
-        speed = float(r.summary["ball_release_speed_mps"]) if r.summary["released"] else 0.0
-        if not math.isfinite(speed):
-            speed = 0.0
+        speed, total, per, q = self._scored(r)
         comp = {"ball_speed_mps": float(r.summary["ball_release_speed_mps"] or 0.0),
                 "penalty_mps": float(sum(per.values()))}
         comp.update({k: v for k, v in per.items() if v})
         # for the constraint-aware search (CMA-ES constraints="al"): the objective without the
-        # penalties and each row as a constraint
-        g = self.constraint_values(q)
+        # penalties and each row as a constraint (a row whose bound is +inf -- a cap removed --
+        # is never active; nan counts as broken)
         comp["al_objective"] = -speed
-        # (a row whose bound is +inf -- a cap removed -- is never active; nan: as broken)
-        comp["al_constraints"] = [v if math.isfinite(v) else (-1e6 if v < 0 else 1e6) for v in g]
+        comp["al_constraints"] = [v if math.isfinite(v) else (-1e6 if v < 0 else 1e6)
+                                  for v in self.constraint_values(q)]
         return -(speed + total), comp
 
 
@@ -419,7 +421,10 @@ _checkpoint_for = checkpoint_for
 
 
 def _optimise(score, table, search: dict, progress, checkpoint):
-    """One search of a fixed budget (the 10.3 questions' optimisations): the OptimizeResult."""
+    """One search of a fixed budget (the 10.3 questions' optimisations): the OptimizeResult; a
+    resumed question whose optimisation had not started yet starts it."""
+    if search.get("resume") and checkpoint is not None and not Path(checkpoint).exists():
+        search = dict(search, resume=False)
     return search_study(score, table, search, progress, checkpoint, "technique")[0]
 
 
