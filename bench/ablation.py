@@ -154,21 +154,22 @@ def run_row(row, study, work: Path, search: dict, rematched) -> dict:
 
 
 def markdown(rows, budget) -> str:
-    head = ("| row | study | baseline → optimum (m/s) | gain | evaluations | converged | "
-            "technique: the thesis's claims that agree |")
-    lines = [head, "|---|---|---|---|---|---|---|"]
+    head = ("| row | study | baseline → optimum (m/s) | gain | penalties | evaluations | converged | "
+            "the thesis's technique claims (`thesis_claims`) |")
+    lines = [head, "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if not r.get("run"):
-            lines.append(f"| {LABELS[r['row']]} | {r['study']} | – | – | – | – | {r['why']} |")
+            lines.append(f"| {LABELS[r['row']]} | {r['study']} | – | – | – | – | – | {r['why']} |")
             continue
-        agree = [c for c in r["thesis_claims"] if c["agrees"]]
-        claims = "; ".join(f"{c['feature']} {c['change']:+.1f}{' (agrees)' if c['agrees'] else ''}"
-                           for c in r["thesis_claims"])
+        claims = r["thesis_claims"]
+        agree = sum(c["agrees"] for c in claims)
+        against = "; ".join(f"{c['feature']} {c['change']:+.1f}" for c in claims if not c["agrees"])
         lines.append(
             f"| {LABELS[r['row']]} | {r['study']} | {r['baseline_ball_speed_mps']:.2f} → "
             f"{r['optimised_ball_speed_mps']:.2f} | {r['improvement_percent']:+.2f} % | "
-            f"{r['evaluations']} | {'yes' if r['converged'] else 'no'} | "
-            f"{len(agree)}/{len(r['thesis_claims'])} ({claims}) |")
+            f"{'yes' if r['penalties_incurred'] else 'none'} | {r['evaluations']} | "
+            f"{'yes' if r['converged'] else 'no'} | {agree}/{len(claims)} agree"
+            + (f"; not: {against}" if against else "") + " |")
     note = ("" if budget == "auto" else
             f"\n\nReduced budget: every row is one search of {budget} evaluations (not converged; "
             f"`--evaluations auto` runs each to convergence).")
