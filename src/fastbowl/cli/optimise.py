@@ -19,7 +19,7 @@ def register(sub) -> None:
                     "(x1.05 maximal torques, from a configuration optimum), runup (activations "
                     "per COM speed at FFC, from a configuration optimum). Writes OUT/study.json "
                     "and OUT/bowler.toml. --evaluations auto (the default): independent "
-                    "restarts (budgets doubling from a eighth of the ceiling) until the best two "
+                    "restarts (budgets doubling from an eighth of the ceiling) until the best two "
                     "agree within 0.05 m/s and the last doubling of the budget gained less than "
                     "0.05 m/s, within a ceiling of evaluations (per speed for runup): technique "
                     "24000, configuration 36000, strength 24000, runup 4000; --evaluations N: one "
