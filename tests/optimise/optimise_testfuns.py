@@ -68,3 +68,17 @@ class SlowSphere:
 
             time.sleep(self.delay)
         return float(np.sum((np.asarray(x) - 0.3) ** 2))
+
+
+class Breaks:
+    """``fn`` that raises KeyboardInterrupt at its ``at``-th call (as if Ctrl-C arrived mid-run),
+    for the resume-to-the-uninterrupted-result tests."""
+
+    def __init__(self, fn, at: int):
+        self.fn, self.at, self.calls = fn, at, 0
+
+    def __call__(self, x):
+        self.calls += 1
+        if self.calls == self.at:
+            raise KeyboardInterrupt
+        return self.fn(x)

@@ -12,6 +12,7 @@ import pytest
 from fastbowl.errors import InputError
 from fastbowl.optimise import minimize
 from fastbowl.optimise.cmaes import AL_CONSTRAINTS, AL_OBJECTIVE
+from optimise_testfuns import Breaks
 
 BOUNDS = [(-2.0, 2.0)] * 3
 
@@ -22,16 +23,6 @@ def disk(x):
     obj = -float(np.sum(x))
     return obj + 10.0 * max(0.0, g), {AL_OBJECTIVE: obj, AL_CONSTRAINTS: [g]}
 
-
-class Breaks:
-    def __init__(self, at):
-        self.at, self.calls = at, 0
-
-    def __call__(self, x):
-        self.calls += 1
-        if self.calls == self.at:
-            raise KeyboardInterrupt
-        return disk(x)
 
 
 def test_al_finds_the_constrained_optimum():
@@ -54,7 +45,7 @@ def test_al_broken_off_then_resumed(tmp_path):
     run = tmp_path / "run.sqlite"
     kw = dict(method="cmaes", seed=2, max_evaluations=400, workers=1, constraints="al", popsize=8)
     with pytest.raises(KeyboardInterrupt):
-        minimize(Breaks(131), BOUNDS, checkpoint=run, **kw)
+        minimize(Breaks(disk, 131), BOUNDS, checkpoint=run, **kw)
     resumed = minimize(disk, BOUNDS, checkpoint=run, resume=True, **kw)
     whole = minimize(disk, BOUNDS, **kw)
     assert np.array_equal(resumed.x, whole.x) and resumed.fun == whole.fun

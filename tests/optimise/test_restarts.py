@@ -14,6 +14,7 @@ from fastbowl.errors import InputError
 from fastbowl.optimise.restarts import (RestartPlan, budget_curve, convergence_check,
                                         minimize_until_converged, restart_seed)
 from fastbowl.optimise.result import OptimizeResult
+from optimise_testfuns import Breaks
 
 
 def _res(fun, nfev, history, history_nfev):
@@ -80,23 +81,13 @@ def test_ceiling_ends_a_run_that_does_not_converge():
     assert not check["converged"] and best.fun == min(r.fun for r in results)
 
 
-class Breaks:
-    def __init__(self, at):
-        self.at, self.calls = at, 0
-
-    def __call__(self, x):
-        self.calls += 1
-        if self.calls == self.at:
-            raise KeyboardInterrupt
-        return rugged(x)
-
 
 def test_broken_off_mid_restart_resumes_to_the_uninterrupted_result(tmp_path):
     plan = RestartPlan(20, 140, 1e-9)
     ck = tmp_path / "run.sqlite"
     kw = dict(plan=plan, seed=3, method="cmaes", workers=1)
     with pytest.raises(KeyboardInterrupt):
-        minimize_until_converged(Breaks(75), [(-3, 3)] * 4, checkpoint=ck, **kw)   # in restart 3
+        minimize_until_converged(Breaks(rugged, 75), [(-3, 3)] * 4, checkpoint=ck, **kw)   # in restart 3
     assert (tmp_path / "run-r1.sqlite").exists() and (tmp_path / "run-r3.sqlite").exists()
     r = minimize_until_converged(rugged, [(-3, 3)] * 4, checkpoint=ck, resume=True, **kw)
     w = minimize_until_converged(rugged, [(-3, 3)] * 4, **kw)

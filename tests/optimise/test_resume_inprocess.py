@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from fastbowl.optimise import minimize
-from optimise_testfuns import Rastrigin
+from optimise_testfuns import Breaks, Rastrigin
 
 pytestmark = pytest.mark.filterwarnings("ignore:max_evaluations=.*temperature stages:RuntimeWarning")
 
@@ -22,16 +22,6 @@ CASES = {
 }
 
 
-class Breaks:
-    def __init__(self, at):
-        self.at, self.calls = at, 0
-
-    def __call__(self, x):
-        self.calls += 1
-        if self.calls == self.at:
-            raise KeyboardInterrupt  # as if Ctrl-C arrived mid-batch
-        return F(x)
-
 
 def _same(a, b):
     assert np.array_equal(a.x, b.x) and a.fun == b.fun and a.nfev == b.nfev
@@ -44,7 +34,7 @@ def test_broken_off_then_resumed(tmp_path, name, at):
     case = CASES[name]
     run = tmp_path / "run.sqlite"
     with pytest.raises(KeyboardInterrupt):
-        minimize(Breaks(at), F.bounds, workers=1, max_evaluations=700, checkpoint=run, **case)
+        minimize(Breaks(F, at), F.bounds, workers=1, max_evaluations=700, checkpoint=run, **case)
     resumed = minimize(F, F.bounds, workers=1, max_evaluations=700, checkpoint=run, resume=True, **case)
     _same(resumed, minimize(F, F.bounds, workers=1, max_evaluations=700, **case))
 

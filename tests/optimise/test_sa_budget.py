@@ -22,7 +22,7 @@ import pytest
 from fastbowl.errors import InputError
 from fastbowl.optimise import minimize
 from fastbowl.optimise.sa import BUDGET_N_T, BUDGET_T_FINAL, SimulatedAnnealing
-from optimise_testfuns import Ellipsoid, Rastrigin, Rosenbrock
+from optimise_testfuns import Breaks, Ellipsoid, Rastrigin, Rosenbrock
 
 
 def _sphere(n, seed=0):
@@ -137,16 +137,6 @@ def test_warns_when_the_budget_allows_few_stages():
 F = Rastrigin(3)
 
 
-class _Breaks:
-    def __init__(self, at):
-        self.at, self.calls = at, 0
-
-    def __call__(self, x):
-        self.calls += 1
-        if self.calls == self.at:
-            raise KeyboardInterrupt
-        return F(x)
-
 
 def _same(a, b):
     assert np.array_equal(a.x, b.x) and a.fun == b.fun and a.nfev == b.nfev
@@ -158,7 +148,7 @@ def test_broken_off_then_resumed_is_the_uninterrupted_run(tmp_path, k):
     kw = dict(method="sa", seed=1, max_evaluations=6000, workers=1, parallel_trials=k)
     run = tmp_path / "run.sqlite"
     with pytest.raises(KeyboardInterrupt):
-        minimize(_Breaks(2345), F.bounds, checkpoint=run, **kw)
+        minimize(Breaks(F, 2345), F.bounds, checkpoint=run, **kw)
     resumed = minimize(F, F.bounds, checkpoint=run, resume=True, **kw)
     _same(resumed, minimize(F, F.bounds, **kw))
 
@@ -172,7 +162,7 @@ def test_a_budget_extended_by_resume_replans_the_cooling(tmp_path):
     for name in ("a", "b"):
         run = tmp_path / f"{name}.sqlite"
         with pytest.raises(KeyboardInterrupt):
-            minimize(_Breaks(2345), F.bounds, max_evaluations=6000, checkpoint=run, **kw)
+            minimize(Breaks(F, 2345), F.bounds, max_evaluations=6000, checkpoint=run, **kw)
         extended.append(minimize(F, F.bounds, max_evaluations=12_000, checkpoint=run, resume=True, **kw))
         steps, state = _temperatures(run)
         t_end = BUDGET_T_FINAL * state["T_first"]
@@ -217,6 +207,6 @@ def test_a_run_file_from_before_the_budget_schedule_resumes_as_corana():
 def test_a_budget_run_resumed_without_a_budget_is_refused(tmp_path):
     run = tmp_path / "run.sqlite"
     with pytest.raises(KeyboardInterrupt):
-        minimize(_Breaks(700), F.bounds, method="sa", seed=0, max_evaluations=6000, workers=1, checkpoint=run)
+        minimize(Breaks(F, 700), F.bounds, method="sa", seed=0, max_evaluations=6000, workers=1, checkpoint=run)
     with pytest.raises(InputError, match="max_evaluations.*budget schedule"):
         minimize(F, F.bounds, method="sa", seed=0, workers=1, checkpoint=run, resume=True)
