@@ -251,3 +251,42 @@ def test_folder_with_a_bowler_toml(exported, tmp_path):
     assert main(["export", "opensim", str(opt), "--out", str(res)]) == 0
     assert (res / "motion.mot").read_text().split("\n", 1)[1] == \
         (out / "motion.mot").read_text().split("\n", 1)[1]
+
+
+_BOTH = r"""
+import sys
+from pathlib import Path
+sys.path.insert(0, {perf!r})
+from kinematic_trial import kinematic_result
+from fastbowl.cli import main
+from fastbowl.performance.synth import write_synthetic_c3d
+out = Path({out!r})
+
+def c3d(tag):
+    write_synthetic_c3d(str(out / f"{{tag}}.c3d"), kinematic_result(), noise_mm=0.5,
+                        force_noise_n=5.0, seed=7)
+    assert main(["process", str(out / f"{{tag}}.c3d"), "--bowler", "felton2014",
+                 "--out", str(out / f"perf{{tag}}")]) == 0
+
+if {c3d_first!r}:
+    c3d("a")
+assert main(["export", "opensim", "--bowler", "felton2014", "--out", str(out / "osim")]) == 0
+c3d("b")
+print("both ok")
+"""
+
+
+@pytest.mark.parametrize("c3d_first", [True, False], ids=["c3d-first", "export-first"])
+def test_opensim_and_ezc3d_in_one_process(tmp_path, c3d_first):
+    """opensim and ezc3d both wrap std::vector<std::string> with SWIG; the wrapper a process uses
+    first takes the shared type entry. The export must not pass one (it hands opensim Python
+    lists), so C3D writing and processing work before and after an export in one interpreter
+    (a fresh one each, since the order is the point)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    perf = str(Path(__file__).resolve().parents[1] / "performance")
+    code = _BOTH.format(perf=perf, out=str(tmp_path), c3d_first=c3d_first)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0 and "both ok" in r.stdout, r.stderr[-3000:]
