@@ -471,7 +471,8 @@ def _write_trc(osim, d, path) -> None:
     table = osim.TimeSeriesTableVec3()
     # a Python list, not osim.StdVectorString: both opensim and ezc3d wrap std::vector<string>
     # with SWIG, and whichever wrapper a process uses first takes the shared type entry, after
-    # which the other module's conversions of it fail (tests/export/test_opensim.py::test_opensim_and_ezc3d_in_one_process)
+    # which the other module's conversions of it fail (docs/opensim.md; tested by
+    # tests/export/test_opensim.py::test_opensim_and_ezc3d_in_one_process)
     table.setColumnLabels(list(names))
     for i, t in enumerate(d.time):
         row = osim.RowVectorVec3(len(names))
