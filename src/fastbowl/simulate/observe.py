@@ -28,7 +28,7 @@ from fastbowl.simulate import integrator as I
 from fastbowl.simulate.free import free_kinematics
 from fastbowl.simulate.kernel import (NQ, TRUNK, anatomical_angles, free_system, free_tables,
                                       full_from_free)
-from fastbowl.simulate.penalties import penalties
+from fastbowl.simulate.penalties import WRAPPED, as_dict, penalties, penalty_array
 
 STATUS_TEXT = {I.RELEASED: "ok", I.NO_RELEASE: "ok", I.DIVERGED_NONFINITE: "diverged",
                I.DIVERGED_STEP: "diverged", I.DIVERGED_STEPS: "diverged", I.DIVERGED_SOLVE: "diverged"}
@@ -219,11 +219,11 @@ def end_state(info, ys, y0):
     released = info["t_release"] is not None
     t_end = info["t_release"] if released else info["t_end"]
     y_end = info["y_release"] if released else (ys[-1] if len(ys) else y0)
-    return t_end, y_end, bool(np.all(np.isfinite(y_end)))
+    return t_end, y_end, all(map(math.isfinite, y_end.tolist()))
 
 
 def run_summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs, compiled_kinematics=False,
-                kinematics=None):
+                kinematics=None, end=None):
     """The run's summary.json (without the penalties, which the observations add).
 
     ``kinematics``: (COM [2, 4], ball position [2, 2], ball velocity [2, 2]) at FFC and at the
@@ -235,7 +235,7 @@ def run_summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs, compile
     M_tot = mass.sum()
     status = info["status"]
     released = info["t_release"] is not None
-    t_end, y_end, ok = end_state(info, ys, y0)
+    t_end, y_end, ok = end_state(info, ys, y0) if end is None else end
     # state at FFC and at release (or at the end): COM and ball velocity (one compiled call),
     # impulse (quadrature states)
     if kinematics is None:
@@ -300,59 +300,84 @@ def run_summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs, compile
 #: public points whose position and velocity the summary observation keeps (+ "com")
 SUMMARY_POINTS = ("front_ankle", "ball", "bowling_wrist")
 _PTS = np.array([dict(L.PUBLIC_POINTS)[p] for p in SUMMARY_POINTS], np.int64)
-#: joints whose anatomical angle is reduced to [0, 2 pi) (they follow a trunk function)
-_WRAPPED = ("front_hip", "back_hip", "front_shoulder", "bowling_shoulder")
+_WRAPPED = WRAPPED
+_NAN6 = np.full(6, np.nan)
+_ANG_PERM = np.array([MUSCLE_ANGLE_ORDER.index(j) for j in JOINTS], np.int64)
+_ANG_WRAP = np.array([j in WRAPPED for j in JOINTS], np.bool_)
+_NANG = len(JOINTS) + 1
+_ANG_NAMES = JOINTS + ("trunk",)
+_GRF_NAMES = tuple(f"{foot}_{pt}" for _, foot, pt in L.CONTACTS) + ("front_total", "back_total")
+_TWO_PI = 2.0 * math.pi
 SUMMARY_SERIES = ("time", "q", "u", "grf", "points", "velocities", "joint_angles")
 
 
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _sample_one(kd, sim, w, i, t, y, x0, pts, out_q, out_u, out_grf, out_pos, out_vel, out_com,
+                out_ang, mtot, ang_perm, ang_wrap):
+    I.set_state(kd, sim, w, t, y)
+    free_kinematics(kd, w, x0, sim.contact_on)
+    anatomical_angles(w)
+    for c in range(w.q.shape[0]):
+        out_q[i, c] = w.q[c]
+        out_u[i, c] = w.u[c]
+    for k in range(6):
+        out_grf[i, k, 0] = w.grf[k, 0]
+        out_grf[i, k, 1] = w.grf[k, 1]
+    for d in range(2):
+        # front_total, back_total: (toe + MTP) + heel, as numpy adds the three series
+        out_grf[i, 6, d] = w.grf[0, d] + w.grf[1, d] + w.grf[2, d]
+        out_grf[i, 7, d] = w.grf[3, d] + w.grf[4, d] + w.grf[5, d]
+    for k in range(pts.shape[0]):
+        p = pts[k]
+        out_pos[i, k, 0] = w.pos[p, 0]
+        out_pos[i, k, 1] = w.pos[p, 1]
+        out_vel[i, k, 0] = w.vel[p, 0]
+        out_vel[i, k, 1] = w.vel[p, 1]
+    cx = 0.0
+    cy = 0.0
+    vx = 0.0
+    vy = 0.0
+    for b in range(kd.body_i.shape[0]):
+        p = kd.body_i[b, 0]
+        m = kd.body_f[b, 0]
+        cx += m * w.pos[p, 0]
+        cy += m * w.pos[p, 1]
+        vx += m * w.vel[p, 0]
+        vy += m * w.vel[p, 1]
+    out_com[i, 0] = cx / mtot
+    out_com[i, 1] = cy / mtot
+    out_com[i, 2] = vx / mtot
+    out_com[i, 3] = vy / mtot
+    for k in range(ang_perm.shape[0]):
+        a = w.ang[ang_perm[k]]
+        out_ang[i, k] = a % _TWO_PI if ang_wrap[k] else a
+    out_ang[i, ang_perm.shape[0]] = w.q[TRUNK]
+
+
 @njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
-def sample_states(kd, sim, w, times, ys, x0s, balls, pts, out_q, out_u, out_grf, out_pos, out_vel,
-                  out_com, out_ang):
-    """Evaluate each output sample i: full q, u [n, NQ]; ground reaction per contact point
-    [n, 6, 2]; positions and velocities of points pts [n, len(pts), 2]; COM position and
-    velocity [n, 4]; anatomical angles [n, 13] (muscles.layout.ANGLES order, unreduced).
+def sample_states(kd, sim, w, n, times, ys, x0s, extra_t, extra_y, extra_x0, pts, out_q, out_u,
+                  out_grf, out_pos, out_vel, out_com, out_ang, ang_perm, ang_wrap):
+    """Evaluate output samples i < n (times, ys, x0s: the integrator's Outputs arrays), then
+    the k states extra_y [k, ny] at extra_t [k] with contact anchors extra_x0 [6] (NaN: no
+    contact history; the summary's FFC and end states) as rows n .. n + k - 1: full q, u [n + k, NQ]; ground
+    reaction per contact point, then front_total, back_total [n + k, 8, 2]; positions and
+    velocities of points pts [n + k, len(pts), 2]; COM position and velocity [n + k, 4];
+    anatomical angles in bowler.JOINTS order (ang_perm: their muscles.layout.ANGLES indices),
+    those of WRAPPED reduced to [0, 2 pi), then the trunk angle [n + k, 14].
 
     Each sample needs the kinematics and the contact forces only: the state is set as the
     right-hand side sets it and free.free_kinematics evaluated (free_system's own kinematics and
     contact forces, so every figure equals the right-hand side's bit for bit), without the
     Jacobians, M_r, the torque generators and the solve."""
-    nb = kd.body_i.shape[0]
     mtot = 0.0
-    for b in range(nb):
+    for b in range(kd.body_i.shape[0]):
         mtot += kd.body_f[b, 0]
-    for i in range(times.shape[0]):
-        I.set_state(kd, sim, w, times[i], ys[i])
-        free_kinematics(kd, w, x0s[i], sim.contact_on)
-        anatomical_angles(w)
-        for c in range(w.q.shape[0]):
-            out_q[i, c] = w.q[c]
-            out_u[i, c] = w.u[c]
-        for k in range(6):
-            out_grf[i, k, 0] = w.grf[k, 0]
-            out_grf[i, k, 1] = w.grf[k, 1]
-        for k in range(pts.shape[0]):
-            p = pts[k]
-            out_pos[i, k, 0] = w.pos[p, 0]
-            out_pos[i, k, 1] = w.pos[p, 1]
-            out_vel[i, k, 0] = w.vel[p, 0]
-            out_vel[i, k, 1] = w.vel[p, 1]
-        cx = 0.0
-        cy = 0.0
-        vx = 0.0
-        vy = 0.0
-        for b in range(nb):
-            p = kd.body_i[b, 0]
-            m = kd.body_f[b, 0]
-            cx += m * w.pos[p, 0]
-            cy += m * w.pos[p, 1]
-            vx += m * w.vel[p, 0]
-            vy += m * w.vel[p, 1]
-        out_com[i, 0] = cx / mtot
-        out_com[i, 1] = cy / mtot
-        out_com[i, 2] = vx / mtot
-        out_com[i, 3] = vy / mtot
-        for k in range(13):
-            out_ang[i, k] = w.ang[k]
+    for i in range(n):
+        _sample_one(kd, sim, w, i, times[i], ys[i], x0s[i], pts, out_q, out_u, out_grf, out_pos,
+                    out_vel, out_com, out_ang, mtot, ang_perm, ang_wrap)
+    for j in range(extra_t.shape[0]):
+        _sample_one(kd, sim, w, n + j, extra_t[j], extra_y[j], extra_x0, pts, out_q, out_u,
+                    out_grf, out_pos, out_vel, out_com, out_ang, mtot, ang_perm, ang_wrap)
 
 
 def state_kinematics(obs, sim, w, times, ys, compiled: bool = True):
@@ -392,13 +417,13 @@ def state_kinematics(obs, sim, w, times, ys, compiled: bool = True):
             pos[i] = w.pos[_PTS[ib]]
             vel[i] = w.vel[_PTS[ib]]
         return com, pos, vel
-    q = np.zeros((k, NQ))
-    pos = np.zeros((k, _PTS.size, 2))
-    vel = np.zeros((k, _PTS.size, 2))
-    com = np.zeros((k, 4))
-    sample_states(obs.ft, sim, w, times, ys, np.full((k, 6), np.nan),
-                  np.ones(k, np.bool_), _PTS, q, np.zeros((k, NQ)), np.zeros((k, 6, 2)), pos,
-                  vel, com, np.zeros((k, 13)))
+    q = np.empty((k, NQ))
+    pos = np.empty((k, _PTS.size, 2))
+    vel = np.empty((k, _PTS.size, 2))
+    com = np.empty((k, 4))
+    sample_states(obs.ft, sim, w, 0, times, ys, np.empty((0, 6)), times, ys, np.full(6, np.nan),
+                  _PTS, q, np.empty((k, NQ)), np.empty((k, 8, 2)), pos, vel, com,
+                  np.empty((k, _NANG)), _ANG_PERM, _ANG_WRAP)
     return com, pos[:, ib], vel[:, ib]
 
 
@@ -410,45 +435,31 @@ def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
     # end state: hand-ball springs on, no contact history, as state_kinematics evaluates them)
     t_end, y_end, ok = end_state(info, ys, y0)
     m = n + 2
-    tt = np.empty(m)
-    tt[:n] = times
-    tt[n] = 0.0
-    tt[n + 1] = t_end
-    yy = np.empty((m, y0.shape[0]))
-    yy[:n] = ys
-    yy[n] = y0
-    yy[n + 1] = y_end if ok else y0
-    xx = np.full((m, 6), np.nan)
-    xx[:n] = x0s
-    bb = np.ones(m, np.bool_)
-    bb[:n] = balls
-    q_ = np.zeros((m, NQ))
-    u_ = np.zeros((m, NQ))
-    grf_ = np.zeros((m, 6, 2))
-    pos_ = np.zeros((m, _PTS.size, 2))
-    vel_ = np.zeros((m, _PTS.size, 2))
-    com_ = np.zeros((m, 4))
-    ang_ = np.zeros((m, 13))
-    sample_states(obs.ft, sim, w, tt, yy, xx, bb, _PTS, q_, u_, grf_, pos_, vel_, com_, ang_)
+    xt = np.array((0.0, t_end))
+    xy = np.empty((2, y0.shape[0]))
+    xy[0] = y0
+    xy[1] = y_end if ok else y0
+    q_ = np.empty((m, NQ))
+    u_ = np.empty((m, NQ))
+    grf_ = np.empty((m, 8, 2))
+    pos_ = np.empty((m, _PTS.size, 2))
+    vel_ = np.empty((m, _PTS.size, 2))
+    com_ = np.empty((m, 4))
+    ang_ = np.empty((m, _NANG))
+    sample_states(obs.ft, sim, w, n, times, ys, x0s, xt, xy, _NAN6, _PTS, q_, u_, grf_, pos_,
+                  vel_, com_, ang_, _ANG_PERM, _ANG_WRAP)
     ib = SUMMARY_POINTS.index("ball")
     kin = (com_[n:], pos_[n:, ib], vel_[n:, ib])
     q, u, grf_pts, pos, vel, com, ang = (q_[:n], u_[:n], grf_[:n], pos_[:n], vel_[:n], com_[:n],
                                          ang_[:n])
-    grf = {f"{foot}_{pt}": grf_pts[:, k] for k, (_, foot, pt) in enumerate(L.CONTACTS)}
-    grf["front_total"] = grf["front_toe"] + grf["front_mtp"] + grf["front_heel"]
-    grf["back_total"] = grf["back_toe"] + grf["back_mtp"] + grf["back_heel"]
+    grf = {name: grf_pts[:, k] for k, name in enumerate(_GRF_NAMES)}
     points = {p: pos[:, k] for k, p in enumerate(SUMMARY_POINTS)}
     velocities = {p: vel[:, k] for k, p in enumerate(SUMMARY_POINTS)}
     points["com"] = com[:, 0:2]
     velocities["com"] = com[:, 2:4]
-    angles = {}
-    for k, name in enumerate(MUSCLE_ANGLE_ORDER):
-        a = ang[:, k]
-        angles[name] = a % (2 * math.pi) if name in _WRAPPED else a
-    angles = {j: angles[j] for j in JOINTS}
-    angles["trunk"] = q[:, TRUNK].copy()
+    angles = {j: ang[:, k] for k, j in enumerate(_ANG_NAMES)}
     summary = run_summary(model, sim, w, info, times, ys, y0, velocities, grf, mode, obs,
-                          kinematics=kin)
+                          kinematics=kin, end=(t_end, y_end, ok))
     res = SimulationResult(
         time=times, q=q, u=u, points=points, velocities=velocities, grf=grf,
         joint_angles=angles, joint_torques={}, energy={}, angular_momentum=np.zeros(0),
@@ -456,9 +467,10 @@ def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
         free=tuple(L.COORDS[c] for c in sim.free),
         driven=tuple(L.COORDS[c] for c in sim.driven))
     if n:
-        t_end = info["t_release"] if info["t_release"] is not None else info["t_end"]
-        summary["penalties"] = penalties(res, t_end)
-        summary["penalties_incurred"] = any(v > 0 for v in summary["penalties"].values())
+        pen = penalty_array(times, t_end, grf_, pos_, SUMMARY_POINTS.index("front_ankle"), q_,
+                            ang_)
+        summary["penalties"] = as_dict(pen)
+        summary["penalties_incurred"] = bool((pen > 0).any())
     if not with_series:
         res = SimulationResult(
             time=times[:0], q=q[:0], u=u[:0], points={}, velocities={}, grf={},

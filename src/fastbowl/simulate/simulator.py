@@ -469,11 +469,11 @@ class Simulator:
                     y_release=scr.v[7].copy(), bounces=scr.bounces.tolist(), wall=wall,
                     method=self.method)
         times = out.t[:n_out]
-        ys = out.y[:n_out].copy()
-        x0s = out.x0[:n_out].copy()
-        balls = out.ball[:n_out].copy()
         if observe == "full":
-            return observe_full(self.model, sim, self.work, times, ys, x0s, balls, info,
+            return observe_full(self.model, sim, self.work, times, out.y[:n_out].copy(),
+                                out.x0[:n_out].copy(), out.ball[:n_out].copy(), info,
                                 self.mode, y0, True, obs)
-        return observe_summary(self.model, sim, self.work, times, ys, x0s, balls, info,
-                               self.mode, y0, obs, with_series=observe == "summary")
+        # the summary observation copies what it keeps: it reads the output buffers in place
+        return observe_summary(self.model, sim, self.work, times, out.y[:n_out],
+                               out.x0[:n_out], out.ball[:n_out], info, self.mode, y0, obs,
+                               with_series=observe == "summary")
