@@ -82,6 +82,25 @@ class Observer:
         self.sim = sim
         self.muscles = I.muscles_arg(sim)
         self.dydt = np.zeros(I.n_states(sim))
+        self.total_mass = float(model.kd.body_mass.sum())
+        #: (mass, point) of each body, in body order
+        self.body_points = tuple(zip(model.kd.body_mass.tolist(), model.kd.body_point.tolist()))
+        # kinematics(): one state through sample_states (its inputs and outputs)
+        ny = I.n_states(sim)
+        self._k_in = (np.zeros(1), np.zeros((1, ny)), np.zeros((1, 6)))
+        self._k_out = (np.zeros((1, NQ)), np.zeros((1, NQ)), np.zeros((1, 8, 2)),
+                       np.zeros((1, _PTS.size, 2)), np.zeros((1, _PTS.size, 2)), np.zeros((1, 4)),
+                       np.zeros((1, _NANG)))
+
+    def kinematics(self, w, t, y):
+        """Leave the kinematics of state y at t in w (positions, velocities, anatomical angles
+        and rates, the contact forces without history), as the right-hand side computes them,
+        through the summary observation's compiled sampling (no Jacobians, M_r or solve)."""
+        tt, yy, xx = self._k_in
+        tt[0] = t
+        yy[0] = y
+        sample_states(self.ft, self.sim, w, 0, tt, yy, xx, tt, yy, _NAN6, _PTS, *self._k_out,
+                      _ANG_PERM, _ANG_WRAP)
 
     @property
     def ft_all(self):
@@ -214,6 +233,33 @@ def _activations(sim, times):
             for i, a in enumerate(ACTIONS)}
 
 
+@njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
+def front_peak(times, t_end, ft, out):
+    """The summary's peak front-foot force over the samples at t <= t_end into out[2]: the
+    horizontal force of largest magnitude (the maximum on a tie), the largest vertical force
+    (both from 0: numpy's max(initial=0.0) and min(initial=0.0), NaN propagating)."""
+    hi = 0.0
+    lo = 0.0
+    vy = 0.0
+    for i in range(times.shape[0]):
+        if not times[i] <= t_end + 1e-12:
+            break
+        x = ft[i, 0]
+        y = ft[i, 1]
+        if x != x or hi != hi:
+            hi = math.nan
+            lo = math.nan
+        else:
+            hi = x if x > hi else hi
+            lo = x if x < lo else lo
+        if y != y or vy != vy:
+            vy = math.nan
+        else:
+            vy = y if y > vy else vy
+    out[0] = hi if abs(hi) >= abs(lo) else lo
+    out[1] = vy
+
+
 def end_state(info, ys, y0):
     """(t_end, y_end, finite): the summary's last state -- at release, else the last sample."""
     released = info["t_release"] is not None
@@ -231,8 +277,7 @@ def run_summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs, compile
     samples); else state_kinematics(compiled_kinematics) evaluates them."""
     kd = model.kd
     nf = sim.free.shape[0]
-    mass = kd.body_mass
-    M_tot = mass.sum()
+    M_tot = obs.total_mass
     status = info["status"]
     released = info["t_release"] is not None
     t_end, y_end, ok = end_state(info, ys, y0) if end is None else end
@@ -252,14 +297,16 @@ def run_summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs, compile
     ground = float(model.bowler["release"].get("ground_height", 0.0))
     landing = (float(I.landing_distance(p_ball[0], p_ball[1], v_ball[0], v_ball[1], ground,
                                         -kd.gravity)) if released else None)
-    imp_front = y_end[2 * nf: 2 * nf + 2] - y0[2 * nf: 2 * nf + 2]
-    imp_back = y_end[2 * nf + 2: 2 * nf + 4] - y0[2 * nf + 2: 2 * nf + 4]
-    net = imp_front + imp_back + np.array([0.0, M_tot * kd.gravity * t_end])
+    # the impulse states: Python floats (the same operations as numpy's on the 2-vectors)
+    e = y_end[2 * nf: 2 * nf + 4].tolist()
+    s0 = y0[2 * nf: 2 * nf + 4].tolist()
+    imp_front = [e[0] - s0[0], e[1] - s0[1]]
+    imp_back = [e[2] - s0[2], e[3] - s0[3]]
+    net = [imp_front[0] + imp_back[0] + 0.0, imp_front[1] + imp_back[1] + M_tot * kd.gravity * t_end]
     if len(times):
-        upto = times <= t_end + 1e-12
-        ft = grf["front_total"][upto]
-        peak = [float(ft[:, 0].max(initial=0.0)) if abs(ft[:, 0].max(initial=0.0)) >= abs(ft[:, 0].min(initial=0.0)) else float(ft[:, 0].min(initial=0.0)),
-                float(ft[:, 1].max(initial=0.0))]
+        pk = np.empty(2)
+        front_peak(times, t_end, grf["front_total"], pk)
+        peak = pk.tolist()
     else:
         peak = [float("nan"), float("nan")]
     speed = float(np.hypot(*v_ball)) if released else None
@@ -282,9 +329,9 @@ def run_summary(model, sim, w, info, times, ys, y0, vel, grf, mode, obs, compile
         "com_velocity_ffc_mps": v_ffc.tolist(),
         "com_velocity_release_mps": v_end.tolist() if released else None,
         "com_velocity_end_mps": v_end.tolist(),
-        "impulse_Ns": imp_front.tolist(),
-        "back_foot_impulse_Ns": imp_back.tolist(),
-        "net_impulse_Ns": net.tolist(),
+        "impulse_Ns": imp_front,
+        "back_foot_impulse_Ns": imp_back,
+        "net_impulse_Ns": net,
         "peak_grf_N": peak,
         "penalties": {},
         "foot_bounces": int(sum(info["bounces"][:3])),

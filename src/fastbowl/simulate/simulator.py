@@ -56,11 +56,11 @@ from fastbowl.model import Model, build_model
 from fastbowl.model import layout as L
 from fastbowl.muscles import torque_surface as TS
 from fastbowl.muscles.layout import ACTIONS
-from fastbowl.muscles.model import initial_cc_angles
+from fastbowl.muscles.model import initial_cc_kernel
 from fastbowl.muscles.pack import pack_activations, pack_generators, pack_passive
 from fastbowl.simulate import integrator as I
 from fastbowl.simulate.kernel import NQ, TRUNK, new_work
-from fastbowl.simulate.observe import Observer, evaluate, observe_full, observe_summary
+from fastbowl.simulate.observe import Observer, observe_full, observe_summary
 from fastbowl.simulate.tableaus import METHODS
 
 ACT_COLUMNS = ("a0", "a1", "ts1", "tr1", "a2", "ts2", "tr2")
@@ -186,21 +186,24 @@ def initial_state(model: Model, sim: I.SimConfig, w, obs=None, offsets=None,
     y[nf + 0] = vx + off[0] - vcom[0]
     y[nf + 1] = vy + off[1] - vcom[1]
     if sim.muscles_on:
-        # com_velocity's right-hand side left the anatomical angles and rates at the state in
-        # w.ang, w.angvel (its torque generators read them; the CC angles, still 0 here, do not
-        # enter them, nor do the root speeds u1, u2 set since): the integration's compiled code,
-        # no separate kernel to compile
+        # com_velocity's kinematics (Observer.kinematics) left the anatomical angles and rates
+        # at the state in w.ang, w.angvel, as the right-hand side computes them (the CC angles,
+        # still 0 here, do not enter them, nor do the root speeds u1, u2 set since)
         c0 = 2 * nf + I.N_IMPULSE
-        y[c0:c0 + 12] = initial_cc_angles(w.ang.copy(), w.angvel.copy(), sim.gen, sim.act)
+        initial_cc_kernel(0.0, w.ang, w.angvel, sim.gen, sim.act, y[c0:c0 + L.N_SEC])
     return y
 
 
 def com_velocity(model, sim, w, t, y, obs=None):
     obs = obs if obs is not None else Observer(model, sim)
-    evaluate(obs, w, t, y, np.full(6, np.nan), True)
-    kd = model.kd
-    v = (kd.body_mass[:, None] * w.vel[kd.body_point]).sum(axis=0) / kd.body_mass.sum()
-    return v
+    obs.kinematics(w, t, y)
+    # sum_b m_b v_b / M, summed in body order (numpy's axis-0 sum) in Python floats
+    wv = w.vel.tolist()
+    vx = vy = 0.0
+    for m, p in obs.body_points:
+        vx += m * wv[p][0]
+        vy += m * wv[p][1]
+    return vx / obs.total_mass, vy / obs.total_mass
 
 
 def muscle_arrays(bowler: Bowler, activations: dict | None = None, allow_out_of_bounds=False):
