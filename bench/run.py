@@ -11,7 +11,8 @@ activations), integration only; the built-in bowler holds its front MTP locked (
 simulate_torque_spring_mtp_ms is the same run with the thesis's 95868 Nm/rad MTP spring.
 run_overhead_ms / run_overhead_angle_ms: a prepared Simulator's run(observe="summary") wall time
 minus its integration (initial state, parameter set-up, the compiled summary observation and the
-penalty quantities). sims_per_s_all_cores / sims_per_s_all_cores_torque: angle- / torque-mode
+penalty quantities); the _cpu figures: thread CPU of each run minus that of its own integrate()
+call (at least 40 runs). sims_per_s_all_cores / sims_per_s_all_cores_torque: angle- / torque-mode
 runs per second of prepared simulators, one process per core (each builds its Simulator once).
 Both wall and process-CPU medians are printed: on a shared machine the CPU figure is the
 steadier one; ``load_1min`` gives the 1-minute load average at the start of each figure.
@@ -121,27 +122,33 @@ def _sim_ms(mode: str, runs: int, t_max: float | None, bowler=None):
 
 
 def _overhead_ms(mode: str, runs: int):
-    """Medians of run(observe="summary") minus its integration, ms: (wall - integration wall,
-    thread CPU of run() - thread CPU of integrate() alone on the same prepared arrays)."""
+    """Medians of run(observe="summary") minus its own integration, ms: (wall - integration
+    wall, thread CPU of run() - thread CPU of the integrate() call inside it, per run)."""
     from fastbowl.simulate import integrator as I
     from fastbowl.simulate.simulator import Simulator
 
     sim = Simulator("felton2014", mode)
     sim.run()
-    over, run_cpu, int_cpu = [], [], []
-    y0 = sim.initial_state()
-    obs = sim.observer
-    for _ in range(runs):
-        t0, c0 = time.perf_counter(), time.thread_time()
-        r = sim.run()
-        run_cpu.append(time.thread_time() - c0)
-        over.append((time.perf_counter() - t0 - r.summary["wall_time_s"]) * 1e3)
+    integrate = I.integrate
+    inner = [0.0]
+
+    def timed(*args):
         c0 = time.thread_time()
-        I.integrate(obs.ft, sim.config, sim.work, sim.tableau, y0, sim.settings, sim.outputs,
-                    sim.scratch, obs.muscles)
-        int_cpu.append(time.thread_time() - c0)
-    return (statistics.median(over),
-            (statistics.median(run_cpu) - statistics.median(int_cpu)) * 1e3)
+        r = integrate(*args)
+        inner[0] = time.thread_time() - c0
+        return r
+
+    I.integrate = timed  # Simulator.run calls it through the module
+    over, cpu = [], []
+    try:
+        for _ in range(max(runs, 40)):
+            t0, c0 = time.perf_counter(), time.thread_time()
+            r = sim.run()
+            cpu.append(time.thread_time() - c0 - inner[0])
+            over.append((time.perf_counter() - t0 - r.summary["wall_time_s"]) * 1e3)
+    finally:
+        I.integrate = integrate
+    return statistics.median(over), statistics.median(cpu) * 1e3
 
 
 def _clear_caches(src: Path) -> int:
