@@ -5,7 +5,7 @@ forces at every output sample, with no finite differences.
 a ``match`` / ``optimise`` / ``determine`` folder, simulated in torque mode) and checks
 that the reproduction is the folder's run (points.csv within 1e-6 m). ``delivery(bowler, mode)``
 simulates. Both evaluate each output sample with the simulator's own right-hand side
-(``api._sample``: the accelerations of all 33 coordinates, the driving torques) and the
+(``observe.sample_state``: the accelerations of all 33 coordinates, the driving torques) and the
 full-coordinate kinematics (``reference.kinematics``: every point's position, velocity, bias
 acceleration and Jacobian), and the internal forces of the wobbling and hand-ball springs with
 the force laws of ``fastbowl.forces``.
@@ -73,7 +73,7 @@ def delivery(bowler, mode: str = "torque", **options) -> Delivery:
 def _evaluate(sim, res) -> Delivery:
     from fastbowl.forces.grip import grip_force
     from fastbowl.forces.wobbling import spring_force
-    from fastbowl.simulate import api
+    from fastbowl.simulate import observe
     from fastbowl.simulate.reference import kinematics
 
     n = res.time.size
@@ -92,7 +92,7 @@ def _evaluate(sim, res) -> Delivery:
     driven_j = [L.JOINTS.index(L.COORDS[c]) for c in cfg.driven]
     ja = L.AI["j"]
     for i in range(n):
-        _M, _F, udot, tau_d = api._sample(sim.observer, cfg, w, res.time[i], ys[i], x0s[i],
+        _M, _F, udot, tau_d = observe.sample_state(sim.observer, cfg, w, res.time[i], ys[i], x0s[i],
                                           bool(balls[i]))
         grf = w.grf.copy()
         tau = w.tau.copy()

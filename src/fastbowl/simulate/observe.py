@@ -85,22 +85,6 @@ class Observer:
         self.total_mass = float(model.kd.body_mass.sum())
         #: (mass, point) of each body, in body order
         self.body_points = tuple(zip(model.kd.body_mass.tolist(), model.kd.body_point.tolist()))
-        # kinematics(): one state through sample_states (its inputs and outputs)
-        ny = I.n_states(sim)
-        self._k_in = (np.zeros(1), np.zeros((1, ny)), np.zeros((1, 6)))
-        self._k_out = (np.zeros((1, NQ)), np.zeros((1, NQ)), np.zeros((1, 8, 2)),
-                       np.zeros((1, _PTS.size, 2)), np.zeros((1, _PTS.size, 2)), np.zeros((1, 4)),
-                       np.zeros((1, _NANG)))
-
-    def kinematics(self, w, t, y):
-        """Leave the kinematics of state y at t in w (positions, velocities, anatomical angles
-        and rates, the contact forces without history), as the right-hand side computes them,
-        through the summary observation's compiled sampling (no Jacobians, M_r or solve)."""
-        tt, yy, xx = self._k_in
-        tt[0] = t
-        yy[0] = y
-        sample_states(self.ft, self.sim, w, 0, tt, yy, xx, tt, yy, _NAN6, _PTS, *self._k_out,
-                      _ANG_PERM, _ANG_WRAP)
 
     @property
     def ft_all(self):
@@ -118,7 +102,7 @@ def evaluate(obs, w, t, y, x0, ball_on):
     I.rhs(obs.ft, obs.sim, w, float(t), y, x0, bool(ball_on), obs.dydt, 0.0, obs.muscles)
 
 
-def _sample(obs, sim, w, t, y, x0, ball_on):
+def sample_state(obs, sim, w, t, y, x0, ball_on):
     """Evaluate everything at one state; returns (M, F, udot_full, tau_driven) and leaves w filled
     (kinematics at the state, contact forces, joint torques)."""
     evaluate(obs, w, t, y, x0, ball_on)
@@ -156,7 +140,7 @@ def observe_full(model, sim, w, times, ys, x0s, balls, info, mode, y0, full, obs
     hmom = np.zeros(n)
     driven_names = [L.COORDS[c] for c in sim.driven]
     for i in range(n if full else 0):
-        Mf, Ff, udot, tau_d = _sample(obs, sim, w, times[i], ys[i], x0s[i], bool(balls[i]))
+        Mf, Ff, udot, tau_d = sample_state(obs, sim, w, times[i], ys[i], x0s[i], bool(balls[i]))
         q[i] = w.q
         u[i] = w.u
         for name, p in L.PUBLIC_POINTS:

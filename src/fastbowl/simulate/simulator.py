@@ -60,7 +60,7 @@ from fastbowl.muscles.model import initial_cc_kernel
 from fastbowl.muscles.pack import pack_activations, pack_generators, pack_passive
 from fastbowl.simulate import integrator as I
 from fastbowl.simulate.kernel import NQ, TRUNK, new_work
-from fastbowl.simulate.observe import Observer, observe_full, observe_summary
+from fastbowl.simulate.observe import Observer, evaluate, observe_full, observe_summary
 from fastbowl.simulate.tableaus import METHODS
 
 ACT_COLUMNS = ("a0", "a1", "ts1", "tr1", "a2", "ts2", "tr2")
@@ -74,6 +74,7 @@ N_FUNCS = len(L.FUNCS)
 #: generator-row columns in torque units: scaled together by ``strength``
 _TORQUE_COLUMNS = (TS.T0, TS.TMAX, TS.TC, TS.CC, TS.EE, TS.PLO, TS.PHI, TS.YLO, TS.YHI)
 _GRIP = L.PI["GRIP"]
+_NAN6 = np.full(6, np.nan)   # no contact history (read only)
 
 PARAMETER_LAYOUTS = {
     "activations": ((N_ACT, len(ACT_COLUMNS)), ACTIONS, ACT_COLUMNS),
@@ -186,9 +187,10 @@ def initial_state(model: Model, sim: I.SimConfig, w, obs=None, offsets=None,
     y[nf + 0] = vx + off[0] - vcom[0]
     y[nf + 1] = vy + off[1] - vcom[1]
     if sim.muscles_on:
-        # com_velocity's kinematics (Observer.kinematics) left the anatomical angles and rates
-        # at the state in w.ang, w.angvel, as the right-hand side computes them (the CC angles,
-        # still 0 here, do not enter them, nor do the root speeds u1, u2 set since)
+        # com_velocity's right-hand side left the anatomical angles and rates at the state in
+        # w.ang, w.angvel (its torque generators read them; the CC angles, still 0 here, do not
+        # enter them, nor do the root speeds u1, u2 set since): the integration's compiled code,
+        # no separate kernel to compile
         c0 = 2 * nf + I.N_IMPULSE
         initial_cc_kernel(0.0, w.ang, w.angvel, sim.gen, sim.act, y[c0:c0 + L.N_SEC])
     return y
@@ -196,7 +198,8 @@ def initial_state(model: Model, sim: I.SimConfig, w, obs=None, offsets=None,
 
 def com_velocity(model, sim, w, t, y, obs=None):
     obs = obs if obs is not None else Observer(model, sim)
-    obs.kinematics(w, t, y)
+    # one right-hand side (compiled for the integration: a first run compiles nothing more)
+    evaluate(obs, w, t, y, _NAN6, True)
     # sum_b m_b v_b / M, summed in body order (numpy's axis-0 sum) in Python floats
     wv = w.vel.tolist()
     vx = vy = 0.0
