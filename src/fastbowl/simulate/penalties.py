@@ -49,27 +49,6 @@ _TWO_PI = 2.0 * math.pi
 _DEG = 180.0 / math.pi   # np.degrees' factor (the same bits)
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
-def _max(m, v):
-    # numpy's max: NaN propagates
-    if v != v or m != m:
-        return math.nan
-    return v if v > m else m
-
-
-@njit(cache=True, no_cfunc_wrapper=True)
-def _min(m, v):
-    if v != v or m != m:
-        return math.nan
-    return v if v < m else m
-
-
-@njit(cache=True, no_cfunc_wrapper=True)
-def _pos(x):
-    # Python's max(0.0, x): 0 for x <= 0 and for NaN
-    return x if x > 0.0 else 0.0
-
-
 @njit(cache=True, no_cfunc_wrapper=True, _nrt=False)
 def penalty_values(times, t_end, grf, front, pos, ankle, q, ang, wob, wob_lim, ang_col, ang_wrap,
                    ang_lo, ang_hi, out):
@@ -99,10 +78,18 @@ def penalty_values(times, t_end, grf, front, pos, ankle, q, ang, wob, wob_lim, a
         dv = 0.0
         dh = 0.0
         for i in range(i0, n):
-            dh = _max(dh, abs(pos[i, ankle, 0] - pos[i0, ankle, 0]))
-            dv = _max(dv, abs(pos[i, ankle, 1] - pos[i0, ankle, 1]))
-        out[0] = _pos(dv - FOOT_VERTICAL_LIMIT_M)
-        out[1] = _pos(dh - FOOT_HORIZONTAL_LIMIT_M)
+            # numpy's max: a NaN, once met, stays ("not v <= m" takes a NaN v)
+            v = abs(pos[i, ankle, 0] - pos[i0, ankle, 0])
+            if dh == dh and not v <= dh:
+                dh = v
+            v = abs(pos[i, ankle, 1] - pos[i0, ankle, 1])
+            if dv == dv and not v <= dv:
+                dv = v
+        # Python's max(0.0, x): 0 for x <= 0 and for NaN
+        x = dv - FOOT_VERTICAL_LIMIT_M
+        out[0] = x if x > 0.0 else 0.0
+        x = dh - FOOT_HORIZONTAL_LIMIT_M
+        out[1] = x if x > 0.0 else 0.0
         out[2] = offs
         out[3] = 0.0 if was else 1.0
     else:
@@ -114,8 +101,11 @@ def penalty_values(times, t_end, grf, front, pos, ankle, q, ang, wob, wob_lim, a
     for j in range(wob.shape[0]):
         m = 0.0
         for i in range(n):
-            m = _max(m, math.hypot(q[i, wob[j, 0]], q[i, wob[j, 1]]))
-        out[k] = _pos(m - wob_lim[j])
+            v = math.hypot(q[i, wob[j, 0]], q[i, wob[j, 1]])
+            if m == m and not v <= m:
+                m = v
+        x = m - wob_lim[j]
+        out[k] = x if x > 0.0 else 0.0
         k += 1
     for j in range(ang_col.shape[0]):
         hi = -math.inf
@@ -124,15 +114,18 @@ def penalty_values(times, t_end, grf, front, pos, ankle, q, ang, wob, wob_lim, a
             a = ang[i, ang_col[j]]
             if ang_wrap[j]:
                 a = a % _TWO_PI
-            hi = _max(hi, a)
-            lo = _min(lo, a)
+            if hi == hi and not a <= hi:
+                hi = a
+            if lo == lo and not a >= lo:
+                lo = a
         ex = 0.0
         if ang_hi[j] < math.inf:
-            ex = _pos(hi * _DEG - ang_hi[j])
+            x = hi * _DEG - ang_hi[j]
+            ex = x if x > 0.0 else 0.0
         if ang_lo[j] > -math.inf:
             d = ang_lo[j] - lo * _DEG
             ex = d if d > ex else ex
-        out[k] = _pos(ex)
+        out[k] = ex if ex > 0.0 else 0.0
         k += 1
 
 

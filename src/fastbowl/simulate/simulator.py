@@ -206,7 +206,7 @@ def com_velocity(model, sim, w, t, y, obs=None):
     for m, p in obs.body_points:
         vx += m * wv[p][0]
         vy += m * wv[p][1]
-    return vx / obs.total_mass, vy / obs.total_mass
+    return np.array((vx / obs.total_mass, vy / obs.total_mass))
 
 
 def muscle_arrays(bowler: Bowler, activations: dict | None = None, allow_out_of_bounds=False):
