@@ -56,7 +56,7 @@ from fastbowl.model import Model, build_model
 from fastbowl.model import layout as L
 from fastbowl.muscles import torque_surface as TS
 from fastbowl.muscles.layout import ACTIONS
-from fastbowl.muscles.model import initial_cc_angles
+from fastbowl.muscles.model import initial_cc_kernel
 from fastbowl.muscles.pack import pack_activations, pack_generators, pack_passive
 from fastbowl.simulate import integrator as I
 from fastbowl.simulate.kernel import NQ, TRUNK, new_work
@@ -74,6 +74,7 @@ N_FUNCS = len(L.FUNCS)
 #: generator-row columns in torque units: scaled together by ``strength``
 _TORQUE_COLUMNS = (TS.T0, TS.TMAX, TS.TC, TS.CC, TS.EE, TS.PLO, TS.PHI, TS.YLO, TS.YHI)
 _GRIP = L.PI["GRIP"]
+_NAN6 = np.full(6, np.nan)   # no contact history (read only)
 
 PARAMETER_LAYOUTS = {
     "activations": ((N_ACT, len(ACT_COLUMNS)), ACTIONS, ACT_COLUMNS),
@@ -191,16 +192,21 @@ def initial_state(model: Model, sim: I.SimConfig, w, obs=None, offsets=None,
         # enter them, nor do the root speeds u1, u2 set since): the integration's compiled code,
         # no separate kernel to compile
         c0 = 2 * nf + I.N_IMPULSE
-        y[c0:c0 + 12] = initial_cc_angles(w.ang.copy(), w.angvel.copy(), sim.gen, sim.act)
+        initial_cc_kernel(0.0, w.ang, w.angvel, sim.gen, sim.act, y[c0:c0 + L.N_SEC])
     return y
 
 
 def com_velocity(model, sim, w, t, y, obs=None):
     obs = obs if obs is not None else Observer(model, sim)
-    evaluate(obs, w, t, y, np.full(6, np.nan), True)
-    kd = model.kd
-    v = (kd.body_mass[:, None] * w.vel[kd.body_point]).sum(axis=0) / kd.body_mass.sum()
-    return v
+    # one right-hand side (compiled for the integration: a first run compiles nothing more)
+    evaluate(obs, w, t, y, _NAN6, True)
+    # sum_b m_b v_b / M, summed in body order (numpy's axis-0 sum) in Python floats
+    wv = w.vel.tolist()
+    vx = vy = 0.0
+    for m, p in obs.body_points:
+        vx += m * wv[p][0]
+        vy += m * wv[p][1]
+    return np.array((vx / obs.total_mass, vy / obs.total_mass))
 
 
 def muscle_arrays(bowler: Bowler, activations: dict | None = None, allow_out_of_bounds=False):
@@ -469,11 +475,11 @@ class Simulator:
                     y_release=scr.v[7].copy(), bounces=scr.bounces.tolist(), wall=wall,
                     method=self.method)
         times = out.t[:n_out]
-        ys = out.y[:n_out].copy()
-        x0s = out.x0[:n_out].copy()
-        balls = out.ball[:n_out].copy()
         if observe == "full":
-            return observe_full(self.model, sim, self.work, times, ys, x0s, balls, info,
+            return observe_full(self.model, sim, self.work, times, out.y[:n_out].copy(),
+                                out.x0[:n_out].copy(), out.ball[:n_out].copy(), info,
                                 self.mode, y0, True, obs)
-        return observe_summary(self.model, sim, self.work, times, ys, x0s, balls, info,
-                               self.mode, y0, obs, with_series=observe == "summary")
+        # the summary observation copies what it keeps: it reads the output buffers in place
+        return observe_summary(self.model, sim, self.work, times, out.y[:n_out],
+                               out.x0[:n_out], out.ball[:n_out], info, self.mode, y0, obs,
+                               with_series=observe == "summary")
