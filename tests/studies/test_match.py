@@ -258,51 +258,11 @@ def test_performance_of_another_bowler(tmp_path, twin_folder):
 
 @pytest.fixture(scope="module")
 def scheduler(tmp_path_factory):
-    """One ``dask scheduler`` and two ``dask worker`` processes on loopback (the pattern of
-    tests/optimise/test_dask_cluster.py)."""
-    import os
-    import subprocess
-    import sys
-    import time
+    """One ``dask scheduler`` and two ``dask worker`` processes on loopback (tests/dask_cluster.py)."""
+    from dask_cluster import local_cluster
 
-    bin_ = Path(sys.executable).parent
-    if not (bin_ / "dask").exists():
-        pytest.skip("the venv has no dask executable")
-    tmp = tmp_path_factory.mktemp("dask")
-    sched_file = tmp / "scheduler.json"
-    procs = []
-
-    def spawn(args):
-        log = open(tmp / f"{args[0]}-{len(procs)}.log", "wb")
-        procs.append(subprocess.Popen([str(bin_ / "dask"), *args], stdout=log,
-                                      stderr=subprocess.STDOUT, env=dict(os.environ), cwd=tmp))
-
-    try:
-        spawn(["scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-               "--scheduler-file", str(sched_file)])
-        t_end = time.monotonic() + 60
-        while not sched_file.exists() or not sched_file.read_text().strip():
-            assert procs[0].poll() is None and time.monotonic() < t_end, "dask scheduler did not start"
-            time.sleep(0.1)
-        address = json.loads(sched_file.read_text())["address"]
-        for i in range(2):
-            spawn(["worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard", "--host",
-                   "127.0.0.1", "--memory-limit", "0", "--local-directory", str(tmp / f"w{i}"),
-                   "--name", f"w{i}"])
-        from distributed import Client
-
-        with Client(address, timeout=30) as client:
-            client.wait_for_workers(2, timeout=60)
+    with local_cluster(tmp_path_factory.mktemp("dask")) as address:
         yield address
-    finally:
-        for p in reversed(procs):
-            p.terminate()
-        for p in reversed(procs):
-            try:
-                p.wait(20)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait(5)
 
 
 @pytest.mark.timeout(600)
