@@ -85,6 +85,9 @@ class FreeTables(NamedTuple):
     drv_n: np.ndarray
     drv_func: np.ndarray
     drv_fsign: np.ndarray
+    spring_u: np.ndarray    # int64[NS, 3]: state indices of the wobbling coordinates (rot, along,
+                            # perp) the wobbling-side point of each spring moves with (-1: none);
+                            # the columns of its damper in the implicit wobbling stage (wobble_stage)
 
 
 def _envelope(pattern: list[set[int]], order: list[int]):
@@ -201,6 +204,19 @@ def free_tables(kd, free, driven) -> FreeTables:
         put(pt_i[p], _P_NZ, pt_dep[p], pt_dep[par] if par >= 0 else set())
         pt_f[p] = (kd.pt_lscale[p], kd.pt_lconst[p])
     joint_col = np.array([col[sidx[J0 + j]] if J0 + j in sidx else -1 for j in range(L.N_JOINTS)], np.int64)
+    # the wobbling coordinates (names prefixed by a wobbling body's angle key: wc_rot, wc_along...)
+    wob_keys = {b[3] for b in L.BODIES if b[1] == "wobbling"}
+    wob = {sidx[c] for c, name in enumerate(L.COORDS) if name.split("_")[0] in wob_keys and c in sidx}
+    spring_u = np.full((len(kd.spring_w), 3), -1, np.int64)
+    for s_, pw in enumerate(kd.spring_w):
+        a = sorted(pt_dep[int(pw)] & wob)
+        if len(a) > 3:
+            raise RuntimeError("a wobbling-side point moves with more than 3 wobbling coordinates")
+        spring_u[s_, :len(a)] = a
+        for i in a:    # the damper's block must lie inside M_r's envelope (lower triangle)
+            for j in a:
+                if col[j] <= col[i] and env[col[i]] > col[j]:
+                    raise RuntimeError("a wobbling damper's block lies outside M_r's envelope")
     return FreeTables(
         ang_i, ang_f, pt_i, pt_f,
         np.stack([kd.body_point, kd.body_angle], axis=1).astype(np.int64),
@@ -218,6 +234,7 @@ def free_tables(kd, free, driven) -> FreeTables:
         np.array(env, np.int64),
         kd.f_a0, kd.f_a, kd.f_b, kd.f_omega, kd.f_offset,
         kd.drv_x, kd.drv_c, kd.drv_n, kd.drv_func, kd.drv_fsign,
+        spring_u,
     )
 
 
@@ -570,6 +587,110 @@ def grip_stage(ft, w, ball_on, hg, y, dydt):
     dydt[sp] = y[nf + sp] + dp
     for a in range(nf):
         dydt[nf + a] = w.x[cs[a]] + gz[2, cs[a]] * da + gz[3, cs[a]] * dp
+
+
+@njit(cache=True, inline="always")
+def _radial_row(Jp, pw, a, cs, ex, ey):
+    """e . (column of state index a of the wobbling-side point's Jacobian): 0 for a < 0."""
+    if a < 0:
+        return 0.0
+    c = cs[a]
+    return ex * Jp[pw, 0, c] + ey * Jp[pw, 1, c]
+
+
+@njit(cache=True, inline="always")
+def _add_lower(M, ci, cj, v):
+    if ci >= cj:
+        M[ci, cj] += v
+    else:
+        M[cj, ci] += v
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def wobble_stage_system(ft, w, hg, y, rw):
+    """The implicit stage of the wobbling dampers (IMEX pairs; integrator._step), before rhs's
+    solve: (M_r, F_r) of free_system at the stage's explicit point Y^E into those of the stage
+    equation (M_r + hg C) a = F_r + C (u_w^E - r_w).
+
+    The split: F_r = F_E + F_I with F_I = -C(q) u_w, the wobbling dampers' radial force
+    -c (e . v_rel) e as a generalised force, C = sum_s c g_s g_s^T, g_s = e_s^T dP_w/du over the
+    (at most three) wobbling coordinates the spring's wobbling-side point moves with
+    (ft.spring_u). With zero rest length the rigid segment's rotation moves v_rel across e only,
+    so e . v_rel depends on those speeds alone (the trunk's top spring also on u3 through the
+    q3-dependent lengths, e . lsr'(e_we - e_e) u3: that small term stays in F_E), and F_I has
+    only the wobbling rows: C is block diagonal, 3 x 3 per wobbling mass, inside M_r's envelope.
+    F_E(Y^E) = F_r(Y^E) + C u_w^E is evaluated at the explicit stage point; F_I at the implicit
+    point u_w^I = r_w + hg a_w, r_w = the ESDIRK combination of the earlier stages (rw, by state
+    index) -- a linear stage equation, solved by the one Cholesky solve rhs does anyway.
+    Y^E's rows use the explicit table, u_w^I the implicit one, both with row sums c, and the
+    stages' slopes are shared: a generalised additive RK whose order conditions are a subset of
+    the additive pair's coupling conditions, so the pair keeps its order. The dampers' positions
+    rows use u_w^I too (wobble_stage_rates): q_w' = u_w is part of F_I's side of the split.
+    """
+    nf = ft.sc_i[0]
+    cs = ft.col_of_state
+    M = w.Mr
+    F = w.Fr
+    Jp = w.Jp
+    pos = w.pos
+    su = ft.spring_u
+    for s_ in range(ft.spring_i.shape[0]):
+        pp = ft.spring_i[s_, 0]
+        pw = ft.spring_i[s_, 1]
+        rx = pos[pw, 0] - pos[pp, 0]
+        ry = pos[pw, 1] - pos[pp, 1]
+        dist = math.sqrt(rx * rx + ry * ry)
+        if not dist > 1e-15:   # no direction: spring_force gives no force either
+            continue
+        ex = rx / dist
+        ey = ry / dist
+        c = ft.spring_f[s_, 1]
+        a0 = su[s_, 0]
+        a1 = su[s_, 1]
+        a2 = su[s_, 2]
+        g0 = _radial_row(Jp, pw, a0, cs, ex, ey)
+        g1 = _radial_row(Jp, pw, a1, cs, ex, ey)
+        g2 = _radial_row(Jp, pw, a2, cs, ex, ey)
+        dv = 0.0
+        if a0 >= 0:
+            dv += g0 * (y[nf + a0] - rw[a0])
+        if a1 >= 0:
+            dv += g1 * (y[nf + a1] - rw[a1])
+        if a2 >= 0:
+            dv += g2 * (y[nf + a2] - rw[a2])
+        cd = c * dv
+        hc = hg * c
+        if a0 >= 0:
+            c0 = cs[a0]
+            F[c0] += g0 * cd
+            M[c0, c0] += hc * g0 * g0
+            if a1 >= 0:
+                _add_lower(M, c0, cs[a1], hc * g0 * g1)
+            if a2 >= 0:
+                _add_lower(M, c0, cs[a2], hc * g0 * g2)
+        if a1 >= 0:
+            c1 = cs[a1]
+            F[c1] += g1 * cd
+            M[c1, c1] += hc * g1 * g1
+            if a2 >= 0:
+                _add_lower(M, c1, cs[a2], hc * g1 * g2)
+        if a2 >= 0:
+            c2 = cs[a2]
+            F[c2] += g2 * cd
+            M[c2, c2] += hc * g2 * g2
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def wobble_stage_rates(ft, hg, rw, dydt):
+    """After the solve (and the grip stage): the wobbling coordinates' position rates at the
+    implicit point, q_w' = u_w^I = r_w + hg a_w (wobble_stage_system)."""
+    nf = ft.sc_i[0]
+    su = ft.spring_u
+    for s_ in range(su.shape[0]):
+        for j in range(3):
+            a = su[s_, j]
+            if a >= 0:
+                dydt[a] = rw[a] + hg * dydt[nf + a]
 
 
 def full_from_free(ft_all, w):

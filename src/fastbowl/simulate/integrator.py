@@ -26,7 +26,7 @@ from fastbowl.forces.contact import contact_update, initial_contact
 from fastbowl.model import layout as L
 from fastbowl.muscles.model import joint_torques_stage
 from fastbowl.simulate import ballistics
-from fastbowl.simulate.free import grip_stage
+from fastbowl.simulate.free import grip_stage, wobble_stage_rates, wobble_stage_system
 from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, envelope_cholesky_solve,
                                       fill_driven, free_system, trunk_functions)
 
@@ -62,6 +62,8 @@ class SimConfig(NamedTuple):
                            # of at the joint velocity (default; well conditioned)
     grip_implicit: bool = True  # IMEX pairs: the ball's two speeds in the implicit part (the grip
                                 # dampers; free.grip_stage), else explicit
+    wobble_implicit: bool = True  # IMEX pairs: the wobbling dampers in the implicit part
+                                  # (free.wobble_stage_system), else explicit
 
 
 #: release rules (SimConfig.release_rule); release_g evaluates each as data, the loop never changes
@@ -209,6 +211,9 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg, muscles):
         if sim.muscles_on:
             muscle_torques(sim, w, t, y, hg)
     free_system(kd, w, x0, ball_on, sim.contact_on)
+    wobble = hg > 0.0 and sim.wobble_implicit
+    if wobble:
+        wobble_stage_system(kd, w, hg, y, w.gz[4])
     ok = envelope_cholesky_solve(w.Mr, w.Fr, kd.env, nf, w.x, w.G)
     cs = kd.col_of_state
     for a in range(nf):
@@ -235,6 +240,8 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg, muscles):
             dydt[c0 + i] = w.dcc[i]
     if hg > 0.0 and sim.grip_implicit and ok:
         grip_stage(kd, w, ball_on, hg, y, dydt)
+    if wobble:
+        wobble_stage_rates(kd, hg, w.gz[4], dydt)
     return ok
 
 
@@ -324,6 +331,9 @@ def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles):
         c0 = 2 * sim.free.shape[0] + N_IMPULSE
         c1 = c0 + 12
     grip = tab.imex and sim.grip_implicit
+    wobble = tab.imex and sim.wobble_implicit
+    su = kd.spring_u
+    rw = w.gz[4]
     nf = sim.free.shape[0]
     ia = nf + kd.sc_i[6]
     ip = nf + kd.sc_i[7]
@@ -350,6 +360,18 @@ def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles):
                 acp += tab.ai[st, j] * k[j, ip]
             ytmp[ia] = y[ia] + h * acc
             ytmp[ip] = y[ip] + h * acp
+            hg = h * tab.ai[st, st]
+        if wobble:
+            # the wobbling speeds' ESDIRK explicit part; ytmp keeps their explicit-table value
+            # (the point F_E is evaluated at; free.wobble_stage_system)
+            for s_ in range(su.shape[0]):
+                for jj in range(3):
+                    a = su[s_, jj]
+                    if a >= 0:
+                        acc = 0.0
+                        for j in range(st):
+                            acc += tab.ai[st, j] * k[j, nf + a]
+                        rw[a] = y[nf + a] + h * acc
             hg = h * tab.ai[st, st]
         ok = rhs(kd, sim, w, t + tab.c[st] * h, ytmp, x0, ball_on, k[st], hg, muscles) and ok
     for i in range(n):

@@ -64,8 +64,10 @@ class Work(NamedTuple):
     Jar: np.ndarray      # [NA, NQ] angle Jacobians over the reduced columns (free_system: only
                          # the entries in each angle's column list are meaningful). It also
                          # uses Jp, thb, bias, Mr, Fr, G and x, with reduced columns
-    gz: np.ndarray       # [4, NQ] implicit grip stage (free.grip_stage): dF_r/du of the ball's
-                         # two speeds (rows 0, 1) and M_r^-1 of them (rows 2, 3), reduced columns
+    gz: np.ndarray       # [5, NQ] implicit grip stage (free.grip_stage): dF_r/du of the ball's
+                         # two speeds (rows 0, 1) and M_r^-1 of them (rows 2, 3), reduced columns;
+                         # row 4: the wobbling speeds' ESDIRK explicit part r_w by state index
+                         # (integrator._step -> free.wobble_stage_system)
 
 
 def new_work() -> Work:
@@ -77,7 +79,7 @@ def new_work() -> Work:
         np.zeros((NQ, NQ)), np.zeros(NQ), np.zeros((NQ, NQ)), np.zeros(NQ),
         np.zeros((L.N_CONTACT, 2)), np.zeros(L.N_JOINTS), np.zeros(NQ), np.zeros(NQ),
         np.zeros(L.N_JOINTS), np.zeros(L.N_JOINTS), np.zeros(L.N_TORQUE_JOINTS), np.zeros(L.N_SEC),
-        np.zeros((NA, NQ)), np.zeros((4, NQ)),
+        np.zeros((NA, NQ)), np.zeros((5, NQ)),
     )
 
 
