@@ -6,12 +6,14 @@ The built-in bowler's matched delivery (torque mode, FFC to release) with the de
 ark436 at the default tolerance (simulator.RTOL / ATOL), for each combination of
 
 - the grip dampers explicit (the ball's speeds in the explicit table) or implicit
-  (``SimConfig.grip_implicit``: the closed-form grip stage, free.grip_stage), and
+  (``SimConfig.grip_implicit``: the closed-form grip stage, free.grip_stage),
+- the wobbling dampers explicit or implicit (``SimConfig.wobble_implicit``: the split stage,
+  free.wobble_stage_system), and
 - the step controller: beta = 0 (elementary), 0.04, 0.08 (PI, ``Settings.beta``),
 
-against a tight reference: ark548 at rtol 1e-10 / atol 1e-12 with the grip explicit (no split
-of the grip at all) — and the same reference with the grip implicit, whose difference from the
-first is the reference's own uncertainty. Errors: ball release speed (m/s), release time (s),
+against a tight reference: ark548 at rtol 1e-10 / atol 1e-12 with both explicit (no split of
+either at all) — and the same reference with both implicit, whose difference from the first is
+the reference's own uncertainty. Errors: ball release speed (m/s), release time (s),
 COM velocity at release (m/s, largest component), net impulse FFC -> release (N s, largest
 component); cost: right-hand sides, steps (rejected), process CPU ms of the integration (median
 of 5 runs).
@@ -28,12 +30,12 @@ import time
 import numpy as np
 
 
-def _run(grip: bool, method: str, rtol: float | None, atol: float | None, beta: float | None,
-         repeats: int):
+def _run(grip: bool, wobble: bool, method: str, rtol: float | None, atol: float | None,
+         beta: float | None, repeats: int):
     from fastbowl.simulate import Simulator
 
     sim = Simulator("felton2014", "torque", method=method, rtol=rtol, atol=atol, beta=beta)
-    sim.config = sim.config._replace(grip_implicit=grip)
+    sim.config = sim.config._replace(grip_implicit=grip, wobble_implicit=wobble)
     r = sim.run(observe="summary")
     cpu = []
     for _ in range(repeats):
@@ -64,22 +66,25 @@ def main() -> None:
     ap.add_argument("--out", default=None, help="also write the JSON here")
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
-    ref = _run(False, "ark548", 1e-10, 1e-12, 0.0, 0)
-    ref_implicit = _run(True, "ark548", 1e-10, 1e-12, 0.0, 0)
+    ref = _run(False, False, "ark548", 1e-10, 1e-12, 0.0, 0)
+    ref_implicit = _run(True, True, "ark548", 1e-10, 1e-12, 0.0, 0)
     rows = []
-    for grip in (False, True):
-        for beta in (0.0, 0.04, 0.08):
-            r = _run(grip, "ark436", None, None, beta, args.repeats)
-            rows.append({"grip": "implicit" if grip else "explicit", "beta": beta,
-                         "rhs": r["rhs"], "steps": r["steps"], "rejected": r["rejected"],
-                         "cpu_ms": r["cpu_ms"], "ball_speed_mps": r["ball_speed"],
-                         "errors": _errors(r, ref)})
+    for wobble in (False, True):
+        for grip in (False, True):
+            for beta in (0.0, 0.04, 0.08):
+                r = _run(grip, wobble, "ark436", None, None, beta, args.repeats)
+                rows.append({"grip": "implicit" if grip else "explicit",
+                             "wobble": "implicit" if wobble else "explicit", "beta": beta,
+                             "rhs": r["rhs"], "steps": r["steps"], "rejected": r["rejected"],
+                             "cpu_ms": r["cpu_ms"], "ball_speed_mps": r["ball_speed"],
+                             "errors": _errors(r, ref)})
     out = {
         "case": "felton2014 matched delivery, torque mode, FFC to release, ark436 at the "
                 "default rtol/atol",
         "reference": {"method": "ark548", "rtol": 1e-10, "atol": 1e-12, "grip": "explicit",
-                      **ref},
-        "reference_grip_implicit_minus_explicit": _errors(ref_implicit, ref),
+                      "wobble": "explicit", **ref},
+        "reference_implicit_minus_explicit": {"rhs": ref_implicit["rhs"],
+                                              **_errors(ref_implicit, ref)},
         "runs": rows,
         "load_1min": round(os.getloadavg()[0], 2),
     }

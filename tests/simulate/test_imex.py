@@ -1,7 +1,8 @@
 """The IMEX additive Runge-Kutta pairs used for the torque-driven bowler (CC angles implicit,
 everything else explicit): their order and coupling conditions, their convergence order on a
-split problem with an exact solution, the implicit CC stage solve, and the production torque run
-against a tight reference."""
+split problem with an exact solution, the implicit CC stage solve, the implicit wobbling-damper
+stage (its split's convergence order, and its stage equation against finite differences of the
+model's damper forces), and the production torque run against a tight reference."""
 
 import itertools
 import math
@@ -131,6 +132,135 @@ def test_additive_pair_converges_at_its_order(name):
     # (stage) order expected of stiff problems (measured 1.5-3)
     stiff = [np.abs(_ark_solve(tab, 1e7, 2.0, n) - exact).max() for n in (20, 80)]
     assert stiff[1] < 1e-4 and stiff[0] / stiff[1] > 8.0, stiff
+
+
+# ---- the wobbling-damper split (free.wobble_stage_system): a generalised additive step --------
+
+def _wobble_split_solve(tab, lam, mu, t_end, n, at_r=False):
+    """The wobbling stage's step formula (integrator._step + free.wobble_stage_system) on
+    x' = u, u' = -lam u + [lam cos t - sin t + mu (u^2 - cos^2 t) + (x - sin x_exact)]: the
+    bracket (F_E, nonlinear in u like the Coriolis terms) at the explicit-table stage point,
+    -lam u (F_I, the damper) and x' = u at the implicit point u^I = r + hg u', r the ESDIRK
+    combination of the earlier stages. Exact: x = sin t, u = cos t. ``at_r``: F_E at r instead
+    (the grip stage's form, exact there only because the grip's force is affine in its speeds)."""
+    h = t_end / n
+    s = tab.b.size
+    y = np.array([0.0, 1.0])
+
+    def f_e(t, x, u):
+        return lam * math.cos(t) - math.sin(t) + mu * (u * u - math.cos(t) ** 2) + (x - math.sin(t))
+
+    t = 0.0
+    for _ in range(n):
+        k = np.zeros((s, 2))
+        k[0] = [y[1], f_e(t, y[0], y[1]) - lam * y[1]]
+        for i in range(1, s):
+            ys = y + h * (tab.a[i, :i] @ k[:i])
+            r = y[1] + h * (tab.ai[i, :i] @ k[:i, 1])
+            hg = h * tab.ai[i, i]
+            a = (f_e(t + tab.c[i] * h, ys[0], r if at_r else ys[1]) - lam * r) / (1.0 + hg * lam)
+            k[i] = [r + hg * a, a]
+        y = y + h * (tab.b @ k)
+        t += h
+    return y
+
+
+@pytest.mark.parametrize("name", sorted(ARKS))
+def test_wobble_split_converges_at_its_order(name):
+    """F_E at the explicit-table point and F_I at the implicit point (each with row sums c, the
+    slopes shared) is a generalised additive RK whose order conditions are among the pair's
+    coupling conditions: it converges at the pair's order, and stays stable and accurate with
+    lam h = 2.5e5..1e6. F_E at r (row sums c - gamma) is first order (measured 1.00-1.02)."""
+    tab = ARKS[name]()
+    exact = np.array([math.sin(2.0), math.cos(2.0)])
+    errs = [np.abs(_wobble_split_solve(tab, 5.0, 0.5, 2.0, n) - exact).max() for n in (20, 40, 80)]
+    for e1, e2 in zip(errs, errs[1:]):
+        assert math.log2(e1 / e2) == pytest.approx(ORDERS[name], abs=0.4), errs
+    stiff = [np.abs(_wobble_split_solve(tab, 1e7, 0.5, 2.0, n) - exact).max() for n in (20, 80)]
+    assert stiff[1] < 1e-8 and stiff[0] / stiff[1] > 8.0, stiff
+    at_r = [np.abs(_wobble_split_solve(tab, 5.0, 0.5, 2.0, n, True) - exact).max() for n in (40, 80)]
+    assert math.log2(at_r[0] / at_r[1]) == pytest.approx(1.0, abs=0.2), at_r
+
+
+def test_wobble_stage_solves_the_split_stage_equation(felton):
+    """At seeded random states (angle mode: no CC stage), rhs at an implicit stage with the
+    wobbling dampers implicit returns the accelerations of (M_r + hg C) a = F_r + C (u_w - r_w)
+    and the wobbling position rates r_w + hg a_w, with M_r, F_r from free_system at the state and
+    C = -dF_r/du_w over the wobbling speeds by differences of the model's own forces with and
+    without the wobbling dampers (exact: the damper force is linear in the speeds). C's rows
+    outside the wobbling coordinates (the trunk's top spring through its q3-dependent lengths,
+    left in F_E) are below 1e-2 of its largest entry."""
+    from fastbowl.model import build_model
+    from fastbowl.simulate import api
+    from fastbowl.simulate import integrator as I
+    from fastbowl.simulate.kernel import free_system, free_tables, new_work
+
+    model = build_model(felton, "angle")
+    sim = api.make_config(model, "angle", None, True)._replace(grip_implicit=False,
+                                                                 wobble_implicit=True)
+    w = new_work()
+    y0 = api.initial_state(model, sim, w)
+    ft = free_tables(model.kd, sim.free, sim.driven)
+    nf = sim.free.shape[0]
+    cs = ft.col_of_state
+    wob = sorted({int(a) for a in ft.spring_u.ravel() if a >= 0})
+    assert len(wob) == 15
+    rows = np.arange(nf)[:, None] >= np.arange(nf)[None, :]
+    inside = np.arange(nf)[None, :] >= ft.env[:, None]
+    rng = np.random.default_rng(11)
+    x0 = np.full(6, np.nan)
+
+    def m_f(y):
+        out = np.zeros_like(y)
+        assert I.rhs(ft, sim, w, 0.05, y, x0, True, out, 0.0, None)   # sets w.tau
+        free_system(ft, w, x0, True, sim.contact_on)
+        low = np.where(rows & inside, w.Mr[:nf, :nf], 0.0)
+        return low + low.T - np.diag(np.diag(low)), w.Fr[:nf].copy()
+
+    damping = ft.spring_f[:, 1].copy()
+    worst, worst_q, outside = 0.0, 0.0, 0.0
+    try:
+        for _ in range(6):
+            y = y0.copy()
+            y[wob] += rng.uniform(-0.02, 0.02, len(wob))
+            y[nf:2 * nf] += rng.normal(0.0, 1.0, nf)
+            hg = rng.uniform(2e-5, 2e-4)
+            rw = y[nf:2 * nf] + rng.normal(0.0, 0.05, nf)
+            M, F = m_f(y)
+            C = np.zeros((nf, nf))            # reduced rows and columns
+            ft.spring_f[:, 1] = 0.0
+            F0 = m_f(y)[1]
+            for a in wob:
+                yp = y.copy()
+                yp[nf + a] += 1.0
+                Fp0 = m_f(yp)[1]
+                ft.spring_f[:, 1] = damping
+                Fp = m_f(yp)[1]
+                ft.spring_f[:, 1] = 0.0
+                C[:, cs[a]] = -((Fp - Fp0) - (F - F0))
+            ft.spring_f[:, 1] = damping
+            cw = [cs[a] for a in wob]
+            other = np.setdiff1d(np.arange(nf), cw)
+            outside = max(outside, np.abs(C[other]).max() / np.abs(C).max())
+            Cw = np.zeros_like(C)
+            Cw[np.ix_(cw, cw)] = C[np.ix_(cw, cw)]
+            du = np.zeros(nf)
+            du[cw] = y[nf + np.array(wob)] - rw[wob]
+            a_ref = np.linalg.solve(M + hg * Cw, F + Cw @ du)
+            w.gz[4, :nf] = rw
+            out = np.zeros_like(y)
+            assert I.rhs(ft, sim, w, 0.05, y, x0, True, out, hg, None)
+            a = out[nf:2 * nf]
+            worst = max(worst, np.abs(a - a_ref[cs]).max() / np.abs(a_ref).max())
+            q_ref = rw[wob] + hg * a[wob]
+            worst_q = max(worst_q, np.abs(out[wob] - q_ref).max() / np.abs(q_ref).max())
+            assert np.array_equal(np.delete(out[:nf], wob), np.delete(y[nf:2 * nf], wob))
+    finally:
+        ft.spring_f[:, 1] = damping
+    print(f"\nwobble stage: accelerations {worst:.1e}, position rates {worst_q:.1e}, "
+          f"C outside the wobbling rows {outside:.1e}")
+    assert worst < 1e-9 and worst_q < 1e-14
+    assert outside < 1e-2
 
 
 # ---- the implicit CC stage solve ------------------------------------------------------------

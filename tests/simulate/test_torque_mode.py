@@ -98,12 +98,12 @@ def test_matched_trial_figures_are_pinned(matched):
     (tests/pinned.py; FASTBOWL_PINS=exact: to the bit): a change in the model, the force laws,
     the tables or the integrator shows here first. Update only with the reason in the commit."""
     s = matched.summary
-    assert s["ball_release_speed_mps"] == pinned(35.36455811894448)
-    assert s["com_velocity_release_mps"] == pinned([2.9878959541149377, 0.5007854142392384])
-    assert s["net_impulse_Ns"] == pinned([-188.63406131626806, 162.67679722964914])
-    assert s["release_time_s"] == pinned(0.11583477608682627)
-    assert s["peak_grf_N"] == pinned([-4755.122462850025, 5941.592897918214])
-    assert s["rhs_evaluations"] == pinned_count(1747)
+    assert s["ball_release_speed_mps"] == pinned(35.36458071590064)
+    assert s["com_velocity_release_mps"] == pinned([2.987915774618173, 0.5007899910776102])
+    assert s["net_impulse_Ns"] == pinned([-188.6321069278996, 162.67703899851577])
+    assert s["release_time_s"] == pinned(0.11583487282131649)
+    assert s["peak_grf_N"] == pinned([-4755.118812469493, 5941.604380653679])
+    assert s["rhs_evaluations"] == pinned_count(1426)
 
 
 def test_matched_trial_incurs_no_penalties(matched):
