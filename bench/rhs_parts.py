@@ -8,8 +8,12 @@ muscle_torques: anatomical angles, the 12 CC solves, the bowling-shoulder extens
 passive torques; free_system: kinematics, contact/spring/grip forces, M_r and F_r;
 solve: the envelope Cholesky solve (free_system_and_solve minus free_system); rhs: the whole
 right-hand side (integrator.rhs), an explicit evaluation; rhs_stage: the same as an implicit
-stage of the IMEX pair (hg > 0: the CC stage solves and the implicit grip stage), and
-grip_stage: what the grip stage adds (rhs_stage minus the same stage with the grip explicit).
+stage of the IMEX pair (hg > 0: the CC stage solves, the implicit grip and wobbling stages),
+grip_stage: what the grip stage adds (rhs_stage minus the same stage with the grip explicit),
+and wobble_stage: what the wobbling stage adds (free.wobble_stage_system and _rates), at the
+matched trial's state 50 ms after FFC (at the initial state every wobbling spring has zero
+length and the stage skips them): rhs_stage_mid minus the same stage with the wobbling dampers
+explicit.
 """
 
 from __future__ import annotations
@@ -74,6 +78,9 @@ def main() -> None:
     mus = sim.observer.muscles
     I.rhs(kd, cfg, w, 0.01, y, x0, True, dy, 0.0, mus)  # w at the state
     grip = cfg._replace(grip_implicit=False) if hasattr(cfg, "grip_implicit") else cfg
+    wob = cfg._replace(wobble_implicit=False) if hasattr(cfg, "wobble_implicit") else cfg
+    sim.run(observe="none")
+    y_mid = sim.outputs.y[int(round(0.05 / (sim.outputs.t[1] - sim.outputs.t[0])))].copy()  # 50 ms
     parts = {
         "set_state": lambda n: _set_state(kd, cfg, w, y, n),
         "muscle_torques": lambda n: _muscles(kd, cfg, w, y, n),
@@ -82,6 +89,8 @@ def main() -> None:
         "rhs": lambda n: _rhs(kd, cfg, w, y, x0, dy, n, mus, 0.0),
         "rhs_stage": lambda n: _rhs(kd, cfg, w, y, x0, dy, n, mus, 1e-4),
         "rhs_stage_grip_explicit": lambda n: _rhs(kd, grip, w, y, x0, dy, n, mus, 1e-4),
+        "rhs_stage_mid": lambda n: _rhs(kd, cfg, w, y_mid, x0, dy, n, mus, 1e-4),
+        "rhs_stage_mid_wobble_explicit": lambda n: _rhs(kd, wob, w, y_mid, x0, dy, n, mus, 1e-4),
     }
     out = {}
     for name, f in parts.items():
@@ -94,6 +103,8 @@ def main() -> None:
         out[name + "_us_cpu"] = round(statistics.median(cpu), 3)
     out["solve_us_cpu"] = round(out["free_system_and_solve_us_cpu"] - out["free_system_us_cpu"], 3)
     out["grip_stage_us_cpu"] = round(out["rhs_stage_us_cpu"] - out["rhs_stage_grip_explicit_us_cpu"], 3)
+    out["wobble_stage_us_cpu"] = round(out["rhs_stage_mid_us_cpu"]
+                                       - out["rhs_stage_mid_wobble_explicit_us_cpu"], 3)
     out["load_1min"] = round(os.getloadavg()[0], 2)
     print(json.dumps(out, indent=2))
 

@@ -321,7 +321,10 @@ def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles):
     dtheta_CC/dt, and the grip stage in closed form, free.grip_stage, inside rhs), everything
     else the explicit tab.a; the stages' slopes k are shared and so are b and e (Kennedy & Carpenter
     2003 additive Runge-Kutta). The implicit part makes the stiff CC states (eigenvalues to
-    ~5e6 /s, docs/simulator.md) cost nothing in step size.
+    ~5e6 /s, docs/simulator.md) cost nothing in step size. With sim.wobble_implicit the wobbling
+    dampers are the implicit part of an additive split (free.wobble_stage_system): the wobbling
+    speeds stay at their explicit-table value in ytmp (where the rest of F_r is evaluated) and
+    their ESDIRK combination r_w goes to w.gz[4] (where the dampers are evaluated, at r_w + hg a_w).
     """
     s = tab.b.shape[0]
     n = y.shape[0]
