@@ -87,7 +87,8 @@ class FreeTables(NamedTuple):
     drv_fsign: np.ndarray
     spring_u: np.ndarray    # int64[NS, 3]: state indices of the wobbling coordinates (rot, along,
                             # perp) the wobbling-side point of each spring moves with (-1: none);
-                            # the columns of its damper in the implicit wobbling stage (wobble_stage)
+                            # the columns of its damper in the implicit wobbling stage
+                            # (wobble_stage_system)
 
 
 def _envelope(pattern: list[set[int]], order: list[int]):
