@@ -2,12 +2,14 @@
 objective, and CMA-ES with the 9.2.1 rows as constraints (augmented Lagrangian).
 
     .venv/bin/python bench/studies.py [--evaluations 3000] [--methods cmaes,ga]
-        [--constraints none,al] [--sigma0 0.02] [--seeds 1] [--workers 2] [--out F.json]
+        [--constraints none,al] [--covariance full,diagonal] [--sigma0 0.02] [--seeds 1]
+        [--workers 2] [--out F.json]
 
 Runs the technique study's score (fastbowl.studies.optimisation: 91 activation parameters,
 9.2.1 penalties, 9.1 release rule) with each method from the matched bowler, and reports per
 method, constraint handling (CMA-ES: ``none`` ranks by the penalised ball speed, ``al`` by
-pycma's augmented Lagrangian on the ball speed and the rows as constraints) and seed the best
+pycma's augmented Lagrangian on the ball speed and the rows as constraints), covariance
+(CMA-ES: ``full``, or ``diagonal``: pycma's ``CMA_diagonal``, separable CMA-ES) and seed the best
 objective (always the thesis's penalised ball speed) after each generation and the evaluations
 needed to reach +0.5, +1, +2, +3, +5, +8 % and the thesis's +9.8 % over the baseline ball speed
 (None: not reached), with the wall time, CPU time and load average. The default method of
@@ -63,6 +65,8 @@ def main(argv=None):
     ap.add_argument("--sigma0", default="0.02", help="CMA-ES initial steps (comma list)")
     ap.add_argument("--constraints", default="none,al",
                     help="CMA-ES constraint handling (comma list of none, al)")
+    ap.add_argument("--covariance", default="full",
+                    help="CMA-ES covariance (comma list of full, diagonal: pycma's CMA_diagonal)")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
     import tempfile
@@ -74,8 +78,10 @@ def main(argv=None):
         rows = []
         cases = []
         for method in a.methods.split(","):
-            for opt in ([{"sigma0": float(v), "constraints": None if c == "none" else c}
-                         for v in a.sigma0.split(",") for c in a.constraints.split(",")]
+            for opt in ([{"sigma0": float(v), "constraints": None if c == "none" else c,
+                          "cma_options": {"CMA_diagonal": cov == "diagonal"}}
+                         for v in a.sigma0.split(",") for c in a.constraints.split(",")
+                         for cov in a.covariance.split(",")]
                         if method == "cmaes" else [{}]):
                 cases.append((method, opt))
         for method, opt in cases:

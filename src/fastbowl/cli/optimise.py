@@ -19,11 +19,11 @@ def register(sub) -> None:
                     "(x1.05 maximal torques, from a configuration optimum), runup (activations "
                     "per COM speed at FFC, from a configuration optimum). Writes OUT/study.json "
                     "and OUT/bowler.toml. --evaluations auto (the default): independent "
-                    "restarts (budgets doubling from an eighth of the ceiling) until the best two "
-                    "agree within 0.05 m/s and the last doubling of the budget gained less than "
-                    "0.05 m/s, within a ceiling of evaluations (per speed for runup): technique "
-                    "24000, configuration 36000, strength 24000, runup 4000; --evaluations N: one "
-                    "run of N. Reference docs/optimise-studies.md.",
+                    "restarts of equal budgets (a quarter of the ceiling; runup a third) until "
+                    "the best two agree within 0.05 m/s and the last doubling of the budget "
+                    "gained less than 0.05 m/s, within a ceiling of evaluations (per speed for "
+                    "runup): technique 40000, configuration 60000, strength 40000, runup 6000; "
+                    "--evaluations N: one run of N. Reference docs/optimise-studies.md.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("study", metavar="STUDY", choices=("technique", "configuration", "strength", "runup"),
                    help="technique | configuration | strength | runup")
@@ -41,6 +41,10 @@ def register(sub) -> None:
                    help="cmaes: how the search ranks its samples -- al: the 9.2.1 rows as "
                         "constraints (augmented Lagrangian), penalties: by the penalised ball "
                         "speed; the reported objective is the penalised ball speed either way")
+    p.add_argument("--covariance", choices=("diagonal", "full"), default="diagonal",
+                   help="cmaes: the search's covariance -- diagonal: separable CMA-ES (pycma's "
+                        "CMA_diagonal; learns each parameter's scale ~n times faster), full: "
+                        "the full covariance matrix")
     p.add_argument("--ceiling", type=int, default=None, metavar="N",
                    help="--evaluations auto: the ceiling of evaluations in all (per speed for "
                         "runup; default: the study's, see above)")
@@ -84,6 +88,10 @@ def run(args) -> int:
             raise InputError(None, "--constraints", "only with --method cmaes (the GA and SA "
                                                     "rank by the penalised ball speed)")
         search["method_options"] = {"constraints": None}
+    if args.covariance != "diagonal":
+        if args.method != "cmaes":
+            raise InputError(None, "--covariance", "only with --method cmaes")
+        search.setdefault("method_options", {})["cma_options"] = {"CMA_diagonal": False}
     data = O.run_study(args.study, args.out, bowler=args.bowler, search=search,
                        from_dir=args.from_dir, speeds=speeds, plot=args.plot)
     keys = ("study", "baseline_ball_speed_mps", "optimised_ball_speed_mps", "improvement_percent",

@@ -117,14 +117,20 @@ DEFAULT_METHOD = "cmaes"
 #: and handles the 9.2.1 rows as constraints (pycma's augmented Lagrangian; BallSpeedScore gives
 #: it the ball speed and each row's |per_unit| x (quantity - bound)); the reported objective is
 #: the thesis's penalised ball speed whichever handler ranks the samples
-METHOD_OPTIONS = {"cmaes": {"sigma0": 0.02, "constraints": "al"}, "ga": {}, "sa": {}}
-#: --evaluations auto (the default): restarts until converged (fastbowl.optimise.restarts).
-#: Ceilings: 10 min on 2 cores at the studies' 40 evaluations/s (the augmented-Lagrangian
-#: technique study, 30,000 evaluations in 744 s with --workers 2 on the idle 2-core machine)
-#: = 24,000 evaluations; configuration (115 parameters) 15 min = 36,000; runup per speed
-#: 24,000 / 6 speeds = 4,000. First budget ceiling / 8, doubling: three restarts fit (7/8).
+METHOD_OPTIONS = {"cmaes": {"sigma0": 0.02, "constraints": "al",
+                             "cma_options": {"CMA_diagonal": True}},
+                   "ga": {}, "sa": {}}
+#: --evaluations auto (the default): restarts until converged (fastbowl.optimise.restarts), each
+#: restart a ``RESTARTS[study]``-th of the ceiling (equal budgets: a diagonal CMA-ES restart of
+#: the technique study flattens by about 8,000-10,000 evaluations, and restarts end in local
+#: optima up to ~0.1 m/s apart, so several flattened restarts, not ever longer ones, are what
+#: lets the best two agree; docs/optimise-studies.md). Ceilings: 10 min on 2 cores (configuration
+#: 15) at the measured 27 ms of CPU per technique evaluation (21,000 evaluations, 575 s CPU with
+#: --workers 2) = 40,000 evaluations; configuration 60,000; runup 6,000 per speed (36,000 for
+#: the six speeds).
 CONVERGENCE_TOLERANCE_MPS = 0.05
-CEILINGS = {"technique": 24000, "configuration": 36000, "strength": 24000, "runup": 4000}
+CEILINGS = {"technique": 40000, "configuration": 60000, "strength": 40000, "runup": 6000}
+RESTARTS = {"technique": 4, "configuration": 4, "strength": 4, "runup": 3}
 AUTO = "auto"
 DEFAULT_EVALUATIONS = {k: AUTO for k in STUDIES}
 
@@ -134,7 +140,7 @@ def restart_plan(study: str, ceiling: int | None = None):
     from fastbowl.optimise.restarts import RestartPlan
 
     c = int(CEILINGS[study] if ceiling is None else ceiling)
-    return RestartPlan(first_budget=max(1, c // 8), ceiling=c,
+    return RestartPlan(first_budget=max(1, c // RESTARTS[study]), ceiling=c, growth=1.0,
                        tolerance=CONVERGENCE_TOLERANCE_MPS)
 
 
