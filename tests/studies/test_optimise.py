@@ -17,7 +17,7 @@ from fastbowl.studies import optimisation as O
 
 pytestmark = pytest.mark.timeout(900)
 
-# --evaluations auto with a tiny ceiling: restarts of 8, 16 and 32 evaluations
+# --evaluations auto with a tiny ceiling: restarts of 16 evaluations each (a quarter of it)
 SEARCH = dict(method="cmaes", seed=3, max_evaluations="auto", ceiling=64, workers=1,
               scheduler=None, checkpoint=None, resume=False)
 FIXED = dict(SEARCH, max_evaluations=17, ceiling=None)
@@ -39,12 +39,12 @@ def technique(tmp_path_factory):
 
 def test_technique_auto_records_its_restarts_without_penalties(technique):
     d, a, _ = technique
-    # (restarts of 8-32 evaluations find nothing better than the start: it is kept)
+    # (restarts of 16 evaluations find nothing better than the start: it is kept)
     assert a["optimised_ball_speed_mps"] >= a["baseline_ball_speed_mps"]
     assert a["penalties_incurred"] is False and a["constraint_violations"] == {}
     conv = a["convergence"]
     assert a["evaluations"] == sum(r["evaluations"] for r in conv["restarts"]) <= 64
-    assert [r["evaluations"] for r in conv["restarts"]][:2] == [8, 16]
+    assert [r["evaluations"] for r in conv["restarts"]][:2] == [16, 16]
     assert conv["restarts"][0]["seed"] == SEARCH["seed"]
     assert isinstance(conv["converged"], bool) and "0.05" in conv["criterion"]
     assert conv["budget_curve"][-1][0] == a["evaluations"]
