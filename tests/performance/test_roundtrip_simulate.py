@@ -100,6 +100,33 @@ def test_joint_angles(trip, sim):
         assert np.degrees(np.sqrt(np.mean(d[early] ** 2))) < 3.0, name
 
 
+def test_trunk_state_at_ffc_from_the_flight(trip, sim, bowler):
+    """The trunk's rate at FFC (the angle-driven model's free start) from a line through the
+    flight frames: within 0.1 rad/s of the simulation's start (measured 0.016 at 0.5 mm); the
+    quintic spline through the impact is off by more (measured +0.13 rad/s, the contact phase's
+    rate mixed in)."""
+    w0 = float(bowler["initial"]["trunk_angular_velocity"])
+    fit = trip["trunk_fit"]
+    assert fit is not None and 5 <= fit["frames"] <= 15
+    assert trip["ffc_velocities"]["trunk"] == fit["rate"]
+    assert abs(fit["rate"] - w0) < 0.1
+    assert abs(trip["splines"]["trunk"](trip["t_ffc"], 1) - w0) > abs(fit["rate"] - w0)
+
+
+def test_noise_sd_measures_the_marker_noise(tmp_path, sim):
+    """splines.noise_sd over every marker coordinate recovers synth's noise (0, 1 and 2 mm)."""
+    from fastbowl.performance.splines import noise_sd
+    from fastbowl.performance.synth import resample_result
+
+    rng = np.random.default_rng(5)
+    _, pts, _, _ = resample_result(sim, 300.0, 1500.0, PRE)
+    clean = [p[:, c] for p in pts.values() for c in (0, 1)]
+    assert noise_sd(clean) < 2e-4
+    for mm in (1.0, 2.0):
+        noisy = [y + rng.normal(0.0, mm * 1e-3, y.size) for y in clean]
+        assert noise_sd(noisy) == pytest.approx(mm * 1e-3, rel=0.1)
+
+
 def test_net_impulse_same_interval(trip, sim):
     seg = (sim.time >= trip["t_ffc"] - PRE - 1e-9) & (sim.time <= trip["t_br"] - PRE + 1e-9)
     grf = np.trapezoid(sim.grf["front_total"][seg], sim.time[seg], axis=0)

@@ -112,6 +112,9 @@ def summary(r: dict, bowler_name: str) -> dict:
             "front_toe": r["toe_ffc"], "com_velocity": v_init, "com_velocity_from": v_from,
             "trunk_angle": r["ffc_angles"]["trunk"],
             "trunk_angular_velocity": r["ffc_velocities"]["trunk"],
+            "trunk_from": (f"a line through the {r['trunk_fit']['frames']} frames of flight before contact"
+                           if r.get("trunk_fit") else "the trunk spline at contact"),
+            "front_toe_from": "the toe's smoothing spline at contact",
             "joints": {k: {"angle": r["q_ffc"][k], "velocity": r["qd_ffc"][k], "q": Q_NAMES[k]}
                        for k in r["q_ffc"]},
         },

@@ -190,7 +190,14 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
     a_ffc = {k: float(splines[k](t_ffc)) for k in SERIES}
     w_ffc = {k: float(splines[k](t_ffc, 1)) for k in SERIES}
     q, qd = _q_from_anatomical(a_ffc), _q_from_anatomical(w_ffc, velocity=True)
-    toe = np.array([np.interp(t_ffc, t, p2["front_toe"][:, c]) for c in (0, 1)])
+    # the trunk (free in the model: its state at FFC starts the simulation) from the flight
+    # before contact, where the spline, smoothing across the impact, is biased
+    trunk_fit = _preimpact_rate(t, series["trunk"], i_ffc, t_ffc) if in_flight else None
+    if trunk_fit is not None:
+        a_ffc["trunk"], w_ffc["trunk"] = trunk_fit["angle"], trunk_fit["rate"]
+    # the front toe: its smoothing spline (impact-edited) at FFC, not one noisy sample
+    toe = np.array([float(smooth(t, p2["front_toe"][:, c], impact_index=i_ffc, pseudo=opts.pseudo)(t_ffc))
+                    for c in (0, 1)])
 
     return {
         "trial": trial, "plate": plate, "frame": frame, "used": used, "fills": fills,
@@ -204,6 +211,7 @@ def process_trial(path: str, bowler: dict, opts: Options | None = None) -> dict:
         "in_flight": in_flight, "peak": peak, "noise_floor": floor, "release": rel,
         "n_pre": n_pre, "v_ball": v_ball, "ball_rms": ball_rms,
         "ffc_angles": a_ffc, "ffc_velocities": w_ffc, "q_ffc": q, "qd_ffc": qd, "toe_ffc": toe,
+        "trunk_fit": trunk_fit,
         "direction_given": direction is not None, "up_given": opts.up is not None,
         "frame_offset": offset, "pseudo": opts.pseudo,
     }
@@ -241,6 +249,47 @@ def _preimpact_velocity(t, com, i_ffc, t_ffc, g):
     cy, *_ = np.linalg.lstsq(a, com[idx, 1] - 0.5 * g * tau ** 2, rcond=None)
     r = np.concatenate([com[idx, 0] - a @ cx, com[idx, 1] - 0.5 * g * tau ** 2 - a @ cy])
     return np.array([cx[1], cy[1]]), float(np.sqrt(np.mean(r ** 2))), int(idx.size)
+
+
+TRUNK_MIN_FRAMES = 5
+
+
+def _preimpact_rate(t, y, i_ffc, t_ffc):
+    """A series' value and rate at contact from a straight line through the frames before it.
+
+    In flight the trunk turns at an almost constant rate; a smoothing spline through contact
+    averages that rate with the impact's (the trunk's rate at FFC from the quintic spline was
+    biased by +0.1 rad/s, up to 0.19, at 1 mm marker noise on the built-in bowler's delivery).
+    The window (TRUNK_MIN_FRAMES up to PREIMPACT_FRAMES frames ending at the last frame before
+    contact) is chosen from the data: for each length N the line's rate at t_ffc has variance
+    sigma^2 / S_tt (sigma: the series' measured noise, splines.noise_sd) and, under a constant
+    second derivative a, bias a (t_ffc - mean t); a and its variance come from a parabola
+    through all the frames (sigma from the whole series: more samples), a^2 is estimated as max(0, a^2 - var a); the N of least estimated
+    mean squared error is used. Returns {"angle", "rate", "frames", "rate_sd"} or None (fewer
+    than TRUNK_MIN_FRAMES frames)."""
+    from fastbowl.performance.splines import noise_sd
+
+    hi = i_ffc if t[i_ffc] <= t_ffc + 1e-12 else i_ffc - 1
+    lo = max(0, hi + 1 - PREIMPACT_FRAMES)
+    idx = np.arange(lo, hi + 1)
+    if idx.size < TRUNK_MIN_FRAMES:
+        return None
+    tau, yy = t[idx] - t_ffc, np.asarray(y, float)[idx]
+    sigma = noise_sd([np.asarray(y, float)])
+    A2 = np.vander(tau, 3, increasing=True)
+    c2, *_ = np.linalg.lstsq(A2, yy, rcond=None)
+    var_c2 = sigma ** 2 * np.linalg.inv(A2.T @ A2)[2, 2]
+    a2 = max(0.0, (2 * c2[2]) ** 2 - 4 * var_c2)  # (second derivative)^2, noise removed
+    best = None
+    for n in range(TRUNK_MIN_FRAMES, idx.size + 1):
+        tt, yn = tau[-n:], yy[-n:]
+        c, *_ = np.linalg.lstsq(np.column_stack([np.ones(n), tt]), yn, rcond=None)
+        stt = float(np.sum((tt - tt.mean()) ** 2))
+        mse = sigma ** 2 / stt + a2 * tt.mean() ** 2
+        if best is None or mse < best[0]:
+            best = (mse, float(c[0]), float(c[1]), n, float(np.sqrt(sigma ** 2 / stt)))
+    _, angle, rate, n, sd = best
+    return {"angle": angle, "rate": rate, "frames": int(n), "rate_sd": sd}
 
 
 def _q_from_anatomical(a: dict[str, float], velocity: bool = False) -> dict[str, float]:

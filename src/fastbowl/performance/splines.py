@@ -105,3 +105,19 @@ def smooth(t: np.ndarray, y: np.ndarray, impact_index: int | None = None,
     res = y - spl(t)
     return SmoothedSeries(spline=spl, sigma=sigma, mean_residual=float(np.mean(np.abs(res))),
                           rms_residual=float(np.sqrt(np.mean(res ** 2))))
+
+
+def noise_sd(columns) -> float:
+    """The white-noise standard deviation common to equally spaced series (e.g. every marker
+    coordinate of a trial), from the pseudo data set of :func:`error_sigma` (``cubic4``: the
+    residual of white noise of SD σ has variance (17/9) σ², the signal's part is of order
+    h⁴ y''''): the median of |r| over all series, as 1.4826 · median / sqrt(17/9), so the few
+    frames where the signal's own curvature dominates (impact, release) do not count."""
+    rs = []
+    for y in columns:
+        y = np.asarray(y, dtype=float)
+        if y.size >= 5:
+            rs.append(y[2:-2] - (4.0 * (y[1:-3] + y[3:-1]) - (y[:-4] + y[4:])) / 6.0)
+    if not rs:
+        raise ValueError("no series of at least 5 samples")
+    return float(1.4826 * np.median(np.abs(np.concatenate(rs))) / np.sqrt(17.0 / 9.0))
