@@ -105,10 +105,11 @@ def twin_truth(out: Path) -> dict:
     return twin_match.truth_score(out, changed)
 
 
-def own_trials(out: Path, noise_mm: float = 1.0, force_n: float = 4.0) -> dict:
-    """The built-in bowler's own parameters against four synthetic trials of its angle-driven
-    delivery (1 mm, 4 N, seeds 1-4): eq 7.2 per trial (the first three as a Determination, the
-    fourth as its evaluation trial), release at the bowler's own release angle."""
+def own_trials(out: Path, noise_mm: float = 1.0, force_n: float = 4.0, seeds: int = 4) -> dict:
+    """The built-in bowler's own parameters against synthetic trials of its angle-driven
+    delivery (1 mm, 4 N, seeds 1-4: the README's four; ``seeds`` > 4 adds more, as a check that
+    the figures are not the four seeds'): eq 7.2 per trial, release at the bowler's own release
+    angle."""
     from fastbowl.bowler import load_bowler
     from fastbowl.performance.folder import write_folder
     from fastbowl.performance.pipeline import process_trial
@@ -119,7 +120,7 @@ def own_trials(out: Path, noise_mm: float = 1.0, force_n: float = 4.0) -> dict:
     b = load_bowler("felton2014")
     res = _simulate(b, "angle")
     folders = []
-    for k in range(1, 5):
+    for k in range(1, seeds + 1):
         c3d = out / f"t{k}.c3d"
         write_synthetic_c3d(str(c3d), res, noise_mm=noise_mm, force_noise_n=force_n, seed=k)
         write_folder(str(out / f"t{k}"), process_trial(str(c3d), b.data), b.name)
@@ -173,6 +174,10 @@ def main(argv=None) -> int:
     ap.add_argument("--optimum", help="a study optimum's bowler.toml (one more delivery, torque mode)")
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="recovery table only (no scores)")
+    ap.add_argument("--scores-only", action="store_true", help="the scores only (no recovery table)")
+    ap.add_argument("--own-seeds", type=int, default=8,
+                    help="synthetic trials of the built-in bowler's own delivery scored (default 8: the "
+                         "README's seeds 1-4 and 5-8 as a check)")
     a = ap.parse_args(argv)
 
     from fastbowl.bowler import load_bowler
@@ -183,7 +188,7 @@ def main(argv=None) -> int:
     if a.optimum:
         deliveries.append(("study optimum (torque)", a.optimum, "torque"))
     table = {"targets": TARGETS, "deliveries": {}, "ffc": []}
-    for name, bowler, mode in deliveries:
+    for name, bowler, mode in ([] if a.scores_only else deliveries):
         b = load_bowler(bowler)
         res = _simulate(b, mode)
         levels = []
@@ -202,10 +207,11 @@ def main(argv=None) -> int:
                                      "worst_ms": float(max(abs(r["ffc_ms"]) for r in rows)), "rows": rows})
     if not a.quick:
         table["twin_truth"] = twin_truth(out / "twin")
-        table["own_trials"] = own_trials(out / "own")
+        table["own_trials"] = own_trials(out / "own", seeds=a.own_seeds)
         table["own_trials_noise_free"] = own_trials(out / "own0", 0.0, 0.0)
     (out / "processing.json").write_text(json.dumps(table, indent=1) + "\n")
-    print(markdown(table))
+    if not a.scores_only:
+        print(markdown(table))
     if not a.quick:
         print("twin truth:", json.dumps(table["twin_truth"]))
         print("own trials:", json.dumps(table["own_trials"]))

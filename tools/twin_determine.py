@@ -182,17 +182,27 @@ def main(argv=None) -> int:
     for p in base_study.table.parameters[18:22]:
         true[p.name] = float(base_study.table.base_values(base_study.sims[0])[base_study.table.names.index(p.name)])
     ident = doc.get("identifiability") or {"parameters": {}, "correlated_pairs": []}
-    checked = {}
+    checked, every = {}, {}
     for name, q in ident["parameters"].items():
-        if q["identified"] and name in true:
-            lo, hi = q["interval"]
-            checked[name] = {"true": true[name], "found": q["value"], "interval": [lo, hi],
-                             "inside": bool(lo <= true[name] <= hi)}
+        if name not in true:
+            continue
+        lo, hi = q["interval"]
+        nlo, nhi = q.get("noise_interval", q["interval"])
+        every[name] = {"true": true[name], "found": q["value"], "interval": [lo, hi],
+                       "inside": bool(lo <= true[name] <= hi), "noise_interval": [nlo, nhi],
+                       "inside_noise_interval": bool(nlo <= true[name] <= nhi),
+                       "identified": q["identified"],
+                       "determined_within_noise": bool(q.get("determined_within_noise", False))}
+        if q["identified"]:
+            checked[name] = every[name]
     report = {
         "identifiability_check": {
             "identified": [n for n, q in ident["parameters"].items() if q["identified"]],
             "checked": checked, "inside": sum(c["inside"] for c in checked.values()),
             "outside": [n for n, c in checked.items() if not c["inside"]],
+            "common": every, "noise": ident.get("noise"),
+            "within_noise": {n: c["inside_noise_interval"] for n, c in every.items()
+                             if c["determined_within_noise"]},
             "correlated_pairs": ident["correlated_pairs"]},
         "table_7_2": {
             "layout": list(THESIS_KEYS),

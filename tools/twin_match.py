@@ -107,13 +107,24 @@ def identifiability_check(m: dict, changed: dict) -> dict:
     true = dict(zip(table.names, table.base_values(sim)))
     true.update({k: v for k, (_, v) in changed.items()})
     rows = {}
+    narrow = []  # narrow at 0.1 pp (identified before the noise check)
+    within = {}  # determined within the noise (the noise interval narrow)
     for name, d in ident["parameters"].items():
+        lo, hi = d["interval"]
+        row = {"true": float(true[name]), "found": d["value"], "interval": [lo, hi],
+               "inside": bool(lo <= true[name] <= hi)}
+        if "noise_interval" in d:
+            nlo, nhi = d["noise_interval"]
+            row.update(noise_interval=[nlo, nhi], inside_noise_interval=bool(nlo <= true[name] <= nhi))
+        if d["interval_fraction_of_range"] < ident["identified_fraction"] and not d.get("inert"):
+            narrow.append({"name": name, **row})
         if d["identified"]:
-            lo, hi = d["interval"]
-            rows[name] = {"true": float(true[name]), "found": d["value"], "interval": [lo, hi],
-                          "inside": bool(lo <= true[name] <= hi)}
+            rows[name] = row
+        if d.get("determined_within_noise"):
+            within[name] = row
     return {"identified": len(rows), "inside": sum(r["inside"] for r in rows.values()),
             "outside": [k for k, r in rows.items() if not r["inside"]], "parameters": rows,
+            "narrow_at_0.1pp": narrow, "noise": ident.get("noise"), "determined_within_noise": within,
             "correlated_pairs": len(ident["correlated_pairs"])}
 
 

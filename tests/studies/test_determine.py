@@ -103,7 +103,17 @@ def test_outputs_and_score_falls(run_a):
         lo, hi = d["bounds"][name]
         assert lo - 1e-12 <= q["interval"][0] <= q["interval"][1] <= hi + 1e-12, name
         assert isinstance(q["identified"], bool)
-        assert q["identified"] == (q["interval_fraction_of_range"] < ident["identified_fraction"])
+        # identified: the 0.1-pp interval narrow and the noise moving the score by no more
+        # than 0.1 pp (the noise interval inside it)
+        assert q["identified"] == (q["interval_fraction_of_range"] < ident["identified_fraction"]
+                                   and ident["noise"]["within_threshold"])
+        assert q["noise_interval"][0] <= q["value"] <= q["noise_interval"][1]
+        assert q["determined_within_noise"] == (q["noise_interval_fraction_of_range"]
+                                                < ident["identified_fraction"])
+    noise = ident["noise"]
+    assert noise["replicates"] + noise["failed_replicates"] == 4 and noise["replicates"] >= 1
+    for lv in noise["measured_noise"]:   # the trials' own noise, measured (synth: 1 mm, 5 N)
+        assert 0.5 < lv["markers_mm"] < 2.0 and 2.0 < lv["force_N"] < 10.0, lv
     assert ident["identified"] == [n for n, q in ident["parameters"].items() if q["identified"]]
     for pair in ident["correlated_pairs"]:
         assert abs(pair["r"]) > 0.9

@@ -242,6 +242,15 @@ def test_match_performance_all_six(tmp_path, twin_folder):
     for name, q in ident["parameters"].items():
         lo, hi = m["bounds"][name]
         assert lo - 1e-12 <= q["interval"][0] <= q["interval"][1] <= hi + 1e-12, name
+        assert lo - 1e-12 <= q["noise_interval"][0] <= q["noise_interval"][1] <= hi + 1e-12, name
+        assert q["identified"] == (not q.get("inert") and not q.get("failed_runs")
+                                   and q["interval_fraction_of_range"] < ident["identified_fraction"]
+                                   and ident["noise"]["within_threshold"])
+    # the noise check: 4 replicates of the matched run at the folder's measured noise (the twin
+    # is written without noise: the marker noise measured is the 300 Hz sampling's own, < 0.2 mm)
+    noise = ident["noise"]
+    assert noise["replicates"] == 4 and noise["failed_replicates"] == 0
+    assert noise["measured_noise"][0]["markers_mm"] < 0.2 and len(noise["excess_squared_percent"]) == 4
 
 
 def test_performance_of_another_bowler(tmp_path, twin_folder):

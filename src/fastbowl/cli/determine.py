@@ -31,6 +31,9 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, help="output folder (replaced only when the run succeeds)")
     p.add_argument("--no-identifiability", dest="identifiability", action="store_false",
                    help="skip determine.json's identifiability (n + 1 more runs per trial; docs/determine.md)")
+    p.add_argument("--noise-replicates", type=int, default=4, metavar="K",
+                   help="identifiability's noise check: K re-noised replicates of the trials (synth + "
+                        "process + one run each; 0: curvature only; docs/determine.md)")
     add_search_arguments(p, default_method=DEFAULT_METHOD, default_evaluations=DEFAULT_EVALUATIONS)
     p.set_defaults(func=run)
 
@@ -51,6 +54,8 @@ def determine(args, progress=None) -> dict:
 
     if args.evaluations is None or args.evaluations < 1:
         raise InputError(None, "--evaluations", f"must be >= 1, got {args.evaluations}")
+    if getattr(args, "noise_replicates", 4) < 0:
+        raise InputError(None, "--noise-replicates", f"must be >= 0, got {args.noise_replicates}")
     bowler = load_bowler(args.bowler)
     folders = list(args.trials) + ([args.evaluate] if args.evaluate else [])
     trials = read_trials(folders)   # every folder valid and from one bowler before any search
@@ -101,7 +106,8 @@ def determine(args, progress=None) -> dict:
         ev = (ev, ex)
     doc["penalties_incurred"] = any(t["penalties_incurred"] for t in doc["trials"]) or bool(
         doc["evaluation"] and doc["evaluation"]["penalties_incurred"])
-    doc["identifiability"] = (study.identifiability(x, best)
+    doc["identifiability"] = (study.identifiability(x, best, replicates=getattr(args, "noise_replicates", 4),
+                                                    seed=args.seed)
                               if getattr(args, "identifiability", True) else None)
     doc["wall_s"] = time.perf_counter() - t0
     return {"document": doc, "study": study, "x": x, "evaluation": ev}

@@ -32,6 +32,9 @@ def register(subparsers) -> None:
                    "'name = [low, high]' in SI units (names: docs/match.md)")
     p.add_argument("--no-identifiability", dest="identifiability", action="store_false",
                    help="skip match.json's identifiability (120 more runs; docs/match.md)")
+    p.add_argument("--noise-replicates", type=int, default=4, metavar="K",
+                   help="identifiability's noise check (with --performance): K re-noised replicates of "
+                        "the matched run (synth + process each; 0: curvature only; docs/match.md)")
     add_search_arguments(p, default_method=DEFAULT_METHOD, default_evaluations=DEFAULT_EVALUATIONS)
     p.set_defaults(func=run)
 
@@ -114,6 +117,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.evaluations < 1:
         raise InputError(None, "--evaluations", f"must be >= 1, got {args.evaluations}")
+    if getattr(args, "noise_replicates", 4) < 0:
+        raise InputError(None, "--noise-replicates", f"must be >= 0, got {args.noise_replicates}")
     bowler = load_bowler(args.bowler)
     if args.performance:
         against = read_recording(args.performance)
@@ -190,7 +195,9 @@ def run(args: argparse.Namespace) -> int:
         "against": {"performance": args.performance} if args.performance else {"targets": args.targets},
         "bowler": bowler.name,
         "reproduce": reproduce,
-        "identifiability": (fun.identifiability(x, s["score_percent"], skip=inert_parameters(sim, table))
+        "identifiability": (fun.identifiability(x, s["score_percent"], skip=inert_parameters(sim, table),
+                                                folder=args.performance, seed=args.seed,
+                                                replicates=getattr(args, "noise_replicates", 4))
                             if args.identifiability else None),
     }
     from fastbowl.provenance import provenance

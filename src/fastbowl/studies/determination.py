@@ -282,6 +282,7 @@ class Determination:
         self.trials = trials if trials is not None else read_trials(folders)
         self.hand_length = float(b["segments"]["bowling_hand"]["length"])
         self.table = parameter_table(self.trials, self.hand_length)
+        self.simulator_options = dict(simulator_options or {})
         self.sims = [_simulator(b, t.folder, simulator_options) for t in self.trials]
         self.penalty_table = determination_table()
 
@@ -312,13 +313,15 @@ class Determination:
         """Per trial: the Table 7.2 components, score and penalties for the values x."""
         return [_report(self.score_trial(x, i)[0], i + 1, t.folder) for i, t in enumerate(self.trials)]
 
-    def identifiability(self, x, score_percent: float | None = None) -> dict:
+    def identifiability(self, x, score_percent: float | None = None,
+                        replicates: int | None = None, seed: int = 0) -> dict:
         """The ``identifiability`` block of determine.json at x (fastbowl.studies.identifiability):
         the trials' residual vectors, each over sqrt(number of trials), on the windows of the
-        runs at x."""
+        runs at x; ``replicates`` (default NOISE_REPLICATES; 0: none) re-noised replicates of
+        the trials for the noise check (:meth:`noise_replicates`)."""
         from fastbowl.scoring import residuals
         from fastbowl.scoring.timebase import window_end
-        from fastbowl.studies.identifiability import identifiability
+        from fastbowl.studies.identifiability import NOISE_REPLICATES, identifiability
 
         n = len(self.trials)
         t_ends = []
@@ -338,7 +341,68 @@ class Determination:
                 out.append(residuals(r, t.recording, "determination", t_end=t_ends[i]))
             return np.concatenate(out) / math.sqrt(n)
 
-        return identifiability(resid, x, self.table.bounds, self.table.names, score=score_percent)
+        k = NOISE_REPLICATES if replicates is None else int(replicates)
+        noise = self.noise_replicates(x, t_ends, k, seed) if k > 0 else None
+        return identifiability(resid, x, self.table.bounds, self.table.names, score=score_percent,
+                               noise=noise)
+
+    def noise_replicates(self, x, t_ends, replicates: int, seed: int = 0) -> dict:
+        """The noise check's replicates (fastbowl.studies.identifiability.noise_check): per
+        replicate, every trial's run at x written as a synthetic trial (``fastbowl synth``'s
+        writer at the trial's rates) with the noise measured on the trial (markers: the
+        pseudo-data SD of every marker coordinate, ``splines.noise_sd``; forces: the plate's
+        noise floor SD, ``instants.force_noise_floor``), processed again with this bowler, and
+        the run at x (its initial-condition offsets 0: the replicate recorded the run's own
+        initial conditions; its release angle) scored against it (residual vector aligned on
+        the trials' windows). A replicate that fails to process or run is left out."""
+        import tempfile
+
+        from fastbowl.scoring import residuals
+        from fastbowl.scoring.timebase import window, window_end
+        from fastbowl.simulate.simulator import Simulator
+        from fastbowl.studies.identifiability import align, measured_noise, replicate_folder
+
+        n = len(self.trials)
+        dense, levels, ref_sizes = [], [], []
+        for i, t in enumerate(self.trials):
+            sim = Simulator(self.bowler, "angle", performance=t.folder,
+                            **{**self.simulator_options, "output_dt": 1.0 / 1500.0, "after_release_s": 0.05})
+            dense.append(sim.run(**self.table.kwargs(x, sim, i), observe="full"))
+            levels.append(measured_noise(t.performance, t.markers))
+            rec = t.recording
+            ng = int(window(rec.grf_time, t_ends[i])[0].sum())
+            na = int(window(rec.angle_time, t_ends[i])[0].sum())
+            ref_sizes.append([ng, ng, 2, na, 2])
+        out, failed = [], 0
+        with tempfile.TemporaryDirectory(prefix="fastbowl-noise-") as tmp:
+            for k in range(replicates):
+                folders = []
+                try:
+                    for i, t in enumerate(self.trials):
+                        f = Path(tmp) / f"r{k}_t{i}"
+                        replicate_folder(dense[i], self.bowler, t.performance, levels[i], f, [seed, k, i])
+                        folders.append(f)
+                    rep = Determination(self.bowler, folders, simulator_options=self.simulator_options)
+                    xr = np.asarray(x, float).copy()
+                    for j, p in enumerate(rep.table):
+                        if p.argument == "initial":
+                            xr[j] = 0.0
+                    es = []
+                    for i, t in enumerate(rep.trials):
+                        r = rep.sims[i].run(**rep.table.kwargs(xr, rep.sims[i], i), observe="summary")
+                        if r.summary.get("status") != "ok":
+                            raise ValueError("replicate run failed")
+                        te = window_end(r.time, r.release_time, t.recording.contact_time)
+                        e = residuals(r, t.recording, "determination", t_end=te)
+                        ng = int(window(t.recording.grf_time, te)[0].sum())
+                        na = int(window(t.recording.angle_time, te)[0].sum())
+                        es.append(align(e, [ng, ng, 2, na, 2], ref_sizes[i]))
+                    out.append(np.concatenate(es) / math.sqrt(n))
+                except (InputError, FloatingPointError, ValueError, ZeroDivisionError):
+                    failed += 1
+        return {"residuals": out, "failed_replicates": failed, "seed": int(seed),
+                "measured_noise": [{"trial": i + 1, "markers_mm": 1e3 * lv["markers_m"],
+                                    "force_N": lv["force_N"]} for i, lv in enumerate(levels)]}
 
 
 class Evaluation:

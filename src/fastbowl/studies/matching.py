@@ -331,12 +331,15 @@ class MatchObjective:
         r = self.sim.run(**self.table.kwargs(x, self.sim), observe=observe)
         return r, score(r, self.against, "matching")
 
-    def identifiability(self, x, score_percent: float | None = None, skip=()) -> dict:
+    def identifiability(self, x, score_percent: float | None = None, skip=(), *, folder=None,
+                        replicates: int | None = None, seed: int = 0) -> dict:
         """The ``identifiability`` block of match.json at x (fastbowl.studies.identifiability):
-        the residual vector of eq 8.3 (or the targets') on the window of the run at x."""
+        the residual vector of eq 8.3 (or the targets') on the window of the run at x. With the
+        recording's performance ``folder``, the noise check: ``replicates`` (default
+        NOISE_REPLICATES; 0: none) re-noised replicates of the run at x (:meth:`noise_replicates`)."""
         from fastbowl.scoring import Recording, residuals
         from fastbowl.scoring.timebase import window_end
-        from fastbowl.studies.identifiability import identifiability
+        from fastbowl.studies.identifiability import NOISE_REPLICATES, identifiability
 
         t_end = None
         if isinstance(self.against, Recording):
@@ -352,8 +355,58 @@ class MatchObjective:
                 return None
             return residuals(r, self.against, "matching", t_end=t_end)
 
+        k = NOISE_REPLICATES if replicates is None else int(replicates)
+        noise = (self.noise_replicates(x, t_end, folder, k, seed)
+                 if k > 0 and folder is not None and t_end is not None else None)
         return identifiability(resid, x, self.table.bounds, self.table.names, score=score_percent,
-                               skip=skip)
+                               skip=skip, noise=noise)
+
+    def noise_replicates(self, x, t_end: float, folder, replicates: int, seed: int = 0) -> dict:
+        """The noise check's replicates (fastbowl.studies.identifiability.noise_check): the run
+        at x written as a synthetic trial with the noise measured on the recording's ``folder``
+        (identifiability.measured_noise), processed again, and the run at x scored against
+        each (eq 8.3's residual vector, aligned on the recording's window)."""
+        import tempfile
+        from pathlib import Path
+
+        from fastbowl.errors import InputError
+        from fastbowl.performance.folder import read_folder
+        from fastbowl.scoring import read_recording, residuals
+        from fastbowl.scoring.timebase import window, window_end
+        from fastbowl.simulate.simulator import Simulator
+        from fastbowl.studies.identifiability import align, measured_noise, replicate_folder
+
+        d = read_folder(folder)
+        level = measured_noise(d["performance"], d["markers"])
+        kw = self.table.kwargs(x, self.sim)
+        dense = Simulator(self.sim.bowler, self.sim.mode,
+                          **{**self.sim.options, "output_dt": 1.0 / 1500.0, "after_release_s": 0.05}
+                          ).run(**kw, observe="full")
+        run = self.sim.run(**kw, observe="summary")
+        from fastbowl.bowler import TORQUE_JOINTS
+        nj = len(TORQUE_JOINTS)
+
+        def sizes(rec, te):
+            ng = int(window(rec.grf_time, te)[0].sum())
+            na = int(window(rec.angle_time, te)[0].sum())
+            return [ng, ng, 2, na, 2, 1] + [na] * nj
+
+        ref = sizes(self.against, t_end)
+        out, failed = [], 0
+        with tempfile.TemporaryDirectory(prefix="fastbowl-noise-") as tmp:
+            for k in range(replicates):
+                try:
+                    f = Path(tmp) / f"r{k}"
+                    replicate_folder(dense, self.sim.bowler, d["performance"], level, f, [seed, k])
+                    rec = read_recording(f)
+                    te = window_end(run.time, run.release_time, rec.contact_time)
+                    e = residuals(run, rec, "matching", t_end=te)
+                    out.append(align(e, sizes(rec, te), ref))
+                except (InputError, FloatingPointError, ValueError, ZeroDivisionError):
+                    failed += 1
+        return {"residuals": out, "failed_replicates": failed, "seed": int(seed),
+                "measured_noise": [{"trial": 1, "markers_mm": 1e3 * level["markers_m"],
+                                    "force_N": level["force_N"]}]}
 
     def __call__(self, x):
         try:
