@@ -142,6 +142,9 @@ def analyse(r0: np.ndarray, J: np.ndarray, x: np.ndarray, bounds: np.ndarray,
     pairs.sort(key=lambda d: -abs(d["r"]))
     ident = [nm for nm, d in params.items() if d["identified"]]
     noise_doc = None
+    if noise is not None and check is None:  # asked for, but every replicate failed
+        noise_doc = {**{k: v for k, v in noise.items() if k != "residuals"}, "replicates": 0,
+                     "within_threshold": None, "determined_within_noise": []}
     if check is not None:
         noise_doc = {**{k: v for k, v in noise.items() if k != "residuals"},
                      "replicates": len(noise["residuals"]),
