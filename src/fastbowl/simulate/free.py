@@ -248,10 +248,8 @@ def _free_kinematics(ft, w, jac):
     ai = ft.ang_i
     af = ft.ang_f
     itr = ft.sc_i[1]
+    nf = ft.sc_i[0]
     for k in range(NA):
-        if jac:
-            for a in range(ai[k, _A_NNEW]):
-                Ja[k, ai[k, _A_NZ + MAXNZ + a]] = 0.0
         p = ai[k, _A_PARENT]
         thb = 0.0
         if p >= 0:
@@ -259,13 +257,15 @@ def _free_kinematics(ft, w, jac):
             thd = w.thd[p]
             if jac:
                 thb = thb_[p]
-                for a in range(ai[p, _A_NNZ]):
-                    c = ai[p, _A_NZ + a]
+                for c in range(nf):
                     Ja[k, c] = Ja[p, c]
         else:
             th = 0.0
             thd = 0.0
             thb = 0.0
+            if jac:
+                for c in range(nf):
+                    Ja[k, c] = 0.0
         th += af[k, 2]
         c = ai[k, _A_COORD]
         if c >= 0:
@@ -309,6 +309,9 @@ def _free_kinematics(ft, w, jac):
     if jac:
         bias[0, 0] = 0.0
         bias[0, 1] = 0.0
+        for c in range(nf):
+            Jp[0, 0, c] = 0.0
+            Jp[0, 1, c] = 0.0
     for p in range(1, NP):
         par = pi_[p, _P_PARENT]
         k = pi_[p, _P_ANGLE]
@@ -339,19 +342,10 @@ def _free_kinematics(ft, w, jac):
             dl = pf[p, 0]
             ld = dl * u[cq]
         if jac:
-            for a in range(pi_[p, _P_NNEW]):
-                c = pi_[p, _P_NZ + MAXNZ + a]
-                Jp[p, 0, c] = 0.0
-                Jp[p, 1, c] = 0.0
-            for a in range(pi_[par, _P_NNZ]):
-                c = pi_[par, _P_NZ + a]
-                Jp[p, 0, c] = Jp[par, 0, c]
-                Jp[p, 1, c] = Jp[par, 1, c]
-            for a in range(ai[k, _A_NNZ]):
-                c = ai[k, _A_NZ + a]
+            for c in range(nf):
                 g = ln * Ja[k, c]
-                Jp[p, 0, c] += g * nx
-                Jp[p, 1, c] += g * ny
+                Jp[p, 0, c] = Jp[par, 0, c] + g * nx
+                Jp[p, 1, c] = Jp[par, 1, c] + g * ny
             if lc >= 0:
                 Jp[p, 0, lc] += dl * ex
                 Jp[p, 1, lc] += dl * ey

@@ -41,23 +41,33 @@ def envelope_cholesky_solve(A, b, env, n, x, dinv):
     """Solve A x = b, A SPD given by its lower triangle inside the row envelopes env (A[i, j] = 0
     for j < env[i]); the factor L overwrites that part of A (a Cholesky factor has no fill
     outside the envelope), dinv [n] receives 1 / L[i, i]. Returns False if A is not positive
-    definite."""
-    for i in range(n):
-        ei = env[i]
-        for j in range(ei, i):
-            s = A[i, j]
-            k0 = ei if ei > env[j] else env[j]
-            for k in range(k0, j):
-                s -= A[i, k] * A[j, k]
-            A[i, j] = s * dinv[j]
-        s = A[i, i]
-        for k in range(ei, i):
-            s -= A[i, k] * A[i, k]
+    definite.
+
+    Column by column (left-looking): column j's entries L[i, j] (i > j inside the envelope) are
+    independent dot products, so they overlap in the processor instead of forming one chain of
+    dependent subtractions as a row-by-row factorisation does; each diagonal entry takes its
+    -L[i, j]^2 terms as soon as each L[i, j] is known. Every entry is formed by the same
+    operations in the same order (k ascending) as the row-by-row form: the same bits."""
+    for j in range(n):
+        ej = env[j]
+        s = A[j, j]          # minus L[j, k]^2, k < j, already taken (below)
         if not s > 0.0:
             return False
         d = math.sqrt(s)
-        A[i, i] = d
-        dinv[i] = 1.0 / d
+        A[j, j] = d
+        dj = 1.0 / d
+        dinv[j] = dj
+        for i in range(j + 1, n):
+            ei = env[i]
+            if ei > j:
+                continue
+            s = A[i, j]
+            k0 = ei if ei > ej else ej
+            for k in range(k0, j):
+                s -= A[i, k] * A[j, k]
+            lij = s * dj
+            A[i, j] = lij
+            A[i, i] -= lij * lij
     envelope_solve(A, b, env, n, x, dinv)
     return True
 
