@@ -1,15 +1,24 @@
 """Where a torque-mode right-hand side goes: warm medians (µs per call, process CPU) of its parts
 at the matched trial's initial state, each in its own compiled loop, printed as JSON.
 
-    python bench/rhs_parts.py [--calls 2000] [--repeats 15]
+    python bench/rhs_parts.py [--calls 2000] [--repeats 15] [--baseline TREE [--rounds 2]]
 
 set_state: free q, u into the full vectors, the trunk functions and the driven joints;
 muscle_torques: anatomical angles, the 12 CC solves, the bowling-shoulder extensor and the
-passive torques; free_system: kinematics, contact/spring/grip forces, M_r and F_r;
+passive torques; free_system: kinematics, contact/spring/grip forces, M_r and F_r, split into
+kinematics (free._free_kinematics without the Jacobians: angles, their cosines and sines,
+points' positions and velocities), jacobians (the same with the Jacobians over the free columns
+and the bias accelerations, minus kinematics) and assembly (free_system minus both: the forces,
+M_r and F_r);
 solve: the envelope Cholesky solve (free_system_and_solve minus free_system); rhs: the whole
 right-hand side (integrator.rhs), an explicit evaluation; rhs_stage: the same as an implicit
 stage of the IMEX pair (hg > 0: the CC stage solves and the implicit grip stage), and
 grip_stage: what the grip stage adds (rhs_stage minus the same stage with the grip explicit).
+
+``--baseline TREE`` (a worktree of another commit): child processes with TREE/src first on
+PYTHONPATH and with this tree's, alternating (this tree first), ``--rounds`` times each; prints
+{"this": [...], "baseline": [...], "median_ratio": this / baseline of the rounds' medians}.
+Under load, compare only figures of the same invocation.
 """
 
 from __future__ import annotations
@@ -18,11 +27,15 @@ import argparse
 import json
 import os
 import statistics
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from numba import njit
 
+from fastbowl.simulate import free as FR
 from fastbowl.simulate import integrator as I
 from fastbowl.simulate.kernel import envelope_cholesky_solve, free_system
 
@@ -46,6 +59,12 @@ def _free_system(kd, sim, w, x0, n):
 
 
 @njit
+def _kinematics(kd, w, n, jac):
+    for _ in range(n):
+        FR._free_kinematics(kd, w, jac)
+
+
+@njit
 def _system_solve(kd, sim, w, x0, n):
     nf = sim.free.shape[0]
     for _ in range(n):
@@ -59,11 +78,7 @@ def _rhs(kd, sim, w, y, x0, dy, n, muscles, hg):
         I.rhs(kd, sim, w, 0.01, y, x0, True, dy, hg, muscles)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--calls", type=int, default=2000)
-    ap.add_argument("--repeats", type=int, default=15)
-    args = ap.parse_args()
+def measure(calls: int, repeats: int) -> dict:
     from fastbowl.simulate.simulator import Simulator
 
     sim = Simulator("felton2014", "torque")
@@ -77,6 +92,8 @@ def main() -> None:
     parts = {
         "set_state": lambda n: _set_state(kd, cfg, w, y, n),
         "muscle_torques": lambda n: _muscles(kd, cfg, w, y, n),
+        "kinematics": lambda n: _kinematics(kd, w, n, False),
+        "kinematics_jac": lambda n: _kinematics(kd, w, n, True),
         "free_system": lambda n: _free_system(kd, cfg, w, x0, n),
         "free_system_and_solve": lambda n: _system_solve(kd, cfg, w, x0, n),
         "rhs": lambda n: _rhs(kd, cfg, w, y, x0, dy, n, mus, 0.0),
@@ -87,15 +104,50 @@ def main() -> None:
     for name, f in parts.items():
         f(10)
         cpu = []
-        for _ in range(args.repeats):
+        for _ in range(repeats):
             c0 = time.process_time()
-            f(args.calls)
-            cpu.append((time.process_time() - c0) / args.calls * 1e6)
+            f(calls)
+            cpu.append((time.process_time() - c0) / calls * 1e6)
         out[name + "_us_cpu"] = round(statistics.median(cpu), 3)
     out["solve_us_cpu"] = round(out["free_system_and_solve_us_cpu"] - out["free_system_us_cpu"], 3)
     out["grip_stage_us_cpu"] = round(out["rhs_stage_us_cpu"] - out["rhs_stage_grip_explicit_us_cpu"], 3)
+    out["jacobians_us_cpu"] = round(out["kinematics_jac_us_cpu"] - out["kinematics_us_cpu"], 3)
+    out["assembly_us_cpu"] = round(out["free_system_us_cpu"] - out["kinematics_jac_us_cpu"], 3)
     out["load_1min"] = round(os.getloadavg()[0], 2)
-    print(json.dumps(out, indent=2))
+    return out
+
+
+def _child(tree: Path, args) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(tree / "src"))
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--calls", str(args.calls),
+           "--repeats", str(args.repeats)]
+    r = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True)
+    return json.loads(r.stdout)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--calls", type=int, default=2000)
+    ap.add_argument("--repeats", type=int, default=15)
+    ap.add_argument("--baseline", type=Path, default=None,
+                    help="a tree (worktree of another commit) to measure alternately with this one")
+    ap.add_argument("--rounds", type=int, default=2, help="children per tree with --baseline")
+    args = ap.parse_args()
+    if args.baseline is None:
+        print(json.dumps(measure(args.calls, args.repeats), indent=2))
+        return
+    here = Path(__file__).resolve().parent.parent
+    base = args.baseline.resolve()
+    if not (base / "src" / "fastbowl").is_dir():
+        sys.exit(f"--baseline {base}: no src/fastbowl there")
+    this, before = [], []
+    for _ in range(args.rounds):
+        this.append(_child(here, args))
+        before.append(_child(base, args))
+    ratio = {k: round(statistics.median(t[k] for t in this) / statistics.median(b[k] for b in before), 3)
+             for k in this[0] if k.endswith("_us_cpu") and all(b.get(k) for b in before)}
+    print(json.dumps({"this": this, "baseline": before, "median_ratio": ratio}, indent=2))
 
 
 if __name__ == "__main__":
