@@ -38,7 +38,8 @@ from fastbowl.simulate.linalg import envelope_solve
 
 
 # column layout of FreeTables.ang_i / pt_i (then MAXNZ columns "nz", then MAXNZ columns "new":
-# the columns not already in the parent's list, zeroed before the parent's are copied in)
+# the columns not already in the parent's list; the hot path reads only "nz": _free_kinematics
+# forms the Jacobian rows dense over the free columns)
 _A_PARENT, _A_COORD, _A_FUNC, _A_COL, _A_CHAIN, _A_NNZ, _A_NNEW, _A_NZ = range(8)
 _P_PARENT, _P_ANGLE, _P_PERP, _P_LKIND, _P_LIDX, _P_LCOL, _P_NNZ, _P_NNEW, _P_NZ = range(9)
 MAXNZ = 16
@@ -236,7 +237,12 @@ def _free_kinematics(ft, w, jac):
     """The angles (th, cth, sth, thd), positions and velocities of free_system into w; with
     ``jac`` (a constant at each call site: the branches fold away) also the Jacobians over the
     free columns (w.Jar, w.Jp) and the bias accelerations (w.thb, w.bias) that M_r and F_r are
-    assembled from. The same operations, in the same order, either way."""
+    assembled from. The same operations, in the same order, either way.
+
+    The Jacobian rows are dense over the nf free columns (fixed-length loops: copy the parent's
+    row, add ln Ja[k] along the normal): the entries outside a row's column list ("nz") stay
+    exactly zero, so the listed ones, which M_r, F_r and the point forces read, are the same
+    numbers a loop over the lists gives. Point 0's row (the root; q1, q2 are implicit) is zero."""
     q = w.q
     u = w.u
     u3 = u[TRUNK]
