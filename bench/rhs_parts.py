@@ -2,6 +2,7 @@
 at the matched trial's initial state, each in its own compiled loop, printed as JSON.
 
     python bench/rhs_parts.py [--calls 2000] [--repeats 15] [--baseline TREE [--rounds 2]]
+    python bench/rhs_parts.py --ab TREE [--calls 2000] [--repeats 31]
 
 set_state: free q, u into the full vectors, the trunk functions and the driven joints;
 muscle_torques: anatomical angles, the 12 CC solves, the bowling-shoulder extensor and the
@@ -19,6 +20,14 @@ grip_stage: what the grip stage adds (rhs_stage minus the same stage with the gr
 PYTHONPATH and with this tree's, alternating (this tree first), ``--rounds`` times each; prints
 {"this": [...], "baseline": [...], "median_ratio": this / baseline of the rounds' medians}.
 Under load, compare only figures of the same invocation.
+
+``--ab TREE``: both trees' compiled code in one process, alternating call loops (what resolves a
+few per cent on a loaded machine, where two child processes of one tree differ by more): TREE's
+simulate/free.py, linalg.py and integrator.py are loaded as side modules (their imports of each
+other pointed at the side copies, everything else this tree's), and the Jacobian loop,
+free_system, free_system + solve and the explicit rhs are timed for both, ``--repeats`` rounds
+of ``--calls`` calls; prints medians and minima (us, process CPU) and whether the two trees'
+accelerations and dy/dt are equal bit for bit.
 """
 
 from __future__ import annotations
@@ -117,6 +126,102 @@ def measure(calls: int, repeats: int) -> dict:
     return out
 
 
+def _side_modules(tree: Path):
+    """TREE's free.py, linalg.py and integrator.py as modules beside this tree's."""
+    import atexit
+    import importlib.util
+    import shutil
+    import tempfile
+
+    src = tree / "src" / "fastbowl" / "simulate"
+    tmp = Path(tempfile.mkdtemp(prefix="rhs_parts_ab_"))
+    atexit.register(shutil.rmtree, tmp, True)
+
+    def load(name, text):
+        path = tmp / f"{name}.py"
+        path.write_text(text)
+        spec = importlib.util.spec_from_file_location(name, path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)
+        return mod
+
+    linalg = load("ab_base_linalg", (src / "linalg.py").read_text())
+    free = load("ab_base_free", (src / "free.py").read_text().replace(
+        "from fastbowl.simulate.linalg import", "from ab_base_linalg import"))
+    text = (src / "integrator.py").read_text().replace("from fastbowl.simulate.free import",
+                                                        "from ab_base_free import")
+    integ = load("ab_base_integrator", text)
+    # numba reads a module's globals when it compiles, i.e. at the first call (below)
+    integ.free_system = free.free_system
+    integ.envelope_cholesky_solve = linalg.envelope_cholesky_solve
+    return free, linalg, integ
+
+
+def _ab(tree: Path, calls: int, repeats: int) -> dict:
+    from fastbowl.simulate import linalg as NL
+    from fastbowl.simulate.simulator import Simulator
+
+    bf, bl, bi = _side_modules(tree)
+
+    def loops(free, chol, integ):
+        @njit
+        def kin(kd, w, n):
+            for _ in range(n):
+                free._free_kinematics(kd, w, True)
+
+        @njit
+        def fs(kd, w, x0, n, c):
+            for _ in range(n):
+                free.free_system(kd, w, x0, True, c)
+
+        @njit
+        def fss(kd, w, x0, n, c, nf):
+            for _ in range(n):
+                free.free_system(kd, w, x0, True, c)
+                chol(w.Mr, w.Fr, kd.env, nf, w.x, w.G)
+
+        @njit
+        def rhs(kd, sim, w, y, x0, dy, n, mus):
+            for _ in range(n):
+                integ.rhs(kd, sim, w, 0.01, y, x0, True, dy, 0.0, mus)
+        return kin, fs, fss, rhs
+
+    sim = Simulator("felton2014", "torque")
+    kd, cfg, w = sim.observer.ft, sim.config, sim.work
+    y = sim.initial_state()
+    x0 = np.full(6, np.nan)
+    dy = np.zeros_like(y)
+    mus = sim.observer.muscles
+    nf = cfg.free.shape[0]
+    trees = {"baseline": loops(bf, bl.envelope_cholesky_solve, bi),
+             "this": loops(FR, NL.envelope_cholesky_solve, I)}
+    same = {}
+    for tag, (_, _, fss, rhs) in trees.items():
+        rhs(kd, cfg, w, y, x0, dy, 1, mus)
+        fss(kd, w, x0, 1, cfg.contact_on, nf)
+        same[tag] = (w.x[:nf].copy(), dy.copy())
+    parts = {}
+    for tag, (kin, fs, fss, rhs) in trees.items():
+        parts[f"kinematics_jac_{tag}"] = lambda n, f=kin: f(kd, w, n)
+        parts[f"free_system_{tag}"] = lambda n, f=fs: f(kd, w, x0, n, cfg.contact_on)
+        parts[f"free_system_and_solve_{tag}"] = lambda n, f=fss: f(kd, w, x0, n, cfg.contact_on, nf)
+        parts[f"rhs_{tag}"] = lambda n, f=rhs: f(kd, cfg, w, y, x0, dy, n, mus)
+    cpu = {k: [] for k in parts}
+    for f in parts.values():
+        f(10)
+    for _ in range(repeats):
+        for k, f in parts.items():
+            c0 = time.process_time()
+            f(calls)
+            cpu[k].append((time.process_time() - c0) / calls * 1e6)
+    out = {k + "_us_cpu": [round(statistics.median(v), 3), round(min(v), 3)] for k, v in cpu.items()}
+    out["accelerations_equal_bitwise"] = bool(np.array_equal(same["this"][0], same["baseline"][0]))
+    out["dydt_equal_bitwise"] = bool(np.array_equal(same["this"][1], same["baseline"][1]))
+    out["load_1min"] = round(os.getloadavg()[0], 2)
+    return out
+
+
 def _child(tree: Path, args) -> dict:
     env = dict(os.environ, PYTHONPATH=str(tree / "src"))
     cmd = [sys.executable, str(Path(__file__).resolve()), "--calls", str(args.calls),
@@ -133,7 +238,14 @@ def main() -> None:
     ap.add_argument("--baseline", type=Path, default=None,
                     help="a tree (worktree of another commit) to measure alternately with this one")
     ap.add_argument("--rounds", type=int, default=2, help="children per tree with --baseline")
+    ap.add_argument("--ab", type=Path, default=None,
+                    help="a tree to time in this process, alternating with this one")
     args = ap.parse_args()
+    if args.ab is not None:
+        if not (args.ab / "src" / "fastbowl").is_dir():
+            sys.exit(f"--ab {args.ab}: no src/fastbowl there")
+        print(json.dumps(_ab(args.ab.resolve(), args.calls, args.repeats)))
+        return
     if args.baseline is None:
         print(json.dumps(measure(args.calls, args.repeats), indent=2))
         return
