@@ -38,7 +38,8 @@ from fastbowl.simulate.linalg import envelope_solve
 
 
 # column layout of FreeTables.ang_i / pt_i (then MAXNZ columns "nz", then MAXNZ columns "new":
-# the columns not already in the parent's list, zeroed before the parent's are copied in)
+# the columns not already in the parent's list; the hot path reads only "nz": _free_kinematics
+# forms the Jacobian rows dense over the free columns)
 _A_PARENT, _A_COORD, _A_FUNC, _A_COL, _A_CHAIN, _A_NNZ, _A_NNEW, _A_NZ = range(8)
 _P_PARENT, _P_ANGLE, _P_PERP, _P_LKIND, _P_LIDX, _P_LCOL, _P_NNZ, _P_NNEW, _P_NZ = range(9)
 MAXNZ = 16
@@ -254,7 +255,12 @@ def _free_kinematics(ft, w, jac):
     """The angles (th, cth, sth, thd), positions and velocities of free_system into w; with
     ``jac`` (a constant at each call site: the branches fold away) also the Jacobians over the
     free columns (w.Jar, w.Jp) and the bias accelerations (w.thb, w.bias) that M_r and F_r are
-    assembled from. The same operations, in the same order, either way."""
+    assembled from. The same operations, in the same order, either way.
+
+    The Jacobian rows are dense over the nf free columns (fixed-length loops: copy the parent's
+    row, add ln Ja[k] along the normal): the entries outside a row's column list ("nz") stay
+    exactly zero, so the listed ones, which M_r, F_r and the point forces read, are the same
+    numbers a loop over the lists gives. Point 0's row (the root; q1, q2 are implicit) is zero."""
     q = w.q
     u = w.u
     u3 = u[TRUNK]
@@ -266,10 +272,8 @@ def _free_kinematics(ft, w, jac):
     ai = ft.ang_i
     af = ft.ang_f
     itr = ft.sc_i[1]
+    nf = ft.sc_i[0]
     for k in range(NA):
-        if jac:
-            for a in range(ai[k, _A_NNEW]):
-                Ja[k, ai[k, _A_NZ + MAXNZ + a]] = 0.0
         p = ai[k, _A_PARENT]
         thb = 0.0
         if p >= 0:
@@ -277,13 +281,15 @@ def _free_kinematics(ft, w, jac):
             thd = w.thd[p]
             if jac:
                 thb = thb_[p]
-                for a in range(ai[p, _A_NNZ]):
-                    c = ai[p, _A_NZ + a]
+                for c in range(nf):
                     Ja[k, c] = Ja[p, c]
         else:
             th = 0.0
             thd = 0.0
             thb = 0.0
+            if jac:
+                for c in range(nf):
+                    Ja[k, c] = 0.0
         th += af[k, 2]
         c = ai[k, _A_COORD]
         if c >= 0:
@@ -327,6 +333,9 @@ def _free_kinematics(ft, w, jac):
     if jac:
         bias[0, 0] = 0.0
         bias[0, 1] = 0.0
+        for c in range(nf):
+            Jp[0, 0, c] = 0.0
+            Jp[0, 1, c] = 0.0
     for p in range(1, NP):
         par = pi_[p, _P_PARENT]
         k = pi_[p, _P_ANGLE]
@@ -357,19 +366,10 @@ def _free_kinematics(ft, w, jac):
             dl = pf[p, 0]
             ld = dl * u[cq]
         if jac:
-            for a in range(pi_[p, _P_NNEW]):
-                c = pi_[p, _P_NZ + MAXNZ + a]
-                Jp[p, 0, c] = 0.0
-                Jp[p, 1, c] = 0.0
-            for a in range(pi_[par, _P_NNZ]):
-                c = pi_[par, _P_NZ + a]
-                Jp[p, 0, c] = Jp[par, 0, c]
-                Jp[p, 1, c] = Jp[par, 1, c]
-            for a in range(ai[k, _A_NNZ]):
-                c = ai[k, _A_NZ + a]
+            for c in range(nf):
                 g = ln * Ja[k, c]
-                Jp[p, 0, c] += g * nx
-                Jp[p, 1, c] += g * ny
+                Jp[p, 0, c] = Jp[par, 0, c] + g * nx
+                Jp[p, 1, c] = Jp[par, 1, c] + g * ny
             if lc >= 0:
                 Jp[p, 0, lc] += dl * ex
                 Jp[p, 1, lc] += dl * ey
