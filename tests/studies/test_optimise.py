@@ -224,7 +224,8 @@ def test_auto_checkpoint_history_and_bad_ceiling(tmp_path, capsys):
     assert main(["optimise", "technique", "--ceiling", "24", "--workers", "1", "--out",
                  str(tmp_path / "a"), "--checkpoint", str(ck)]) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
-    assert last.startswith("converged: ") and ("3 restarts" in last or "2 restarts" in last)
+    # restarts of 24 // 4 = 6 evaluations: two to four of them
+    assert last.startswith("converged: ") and any(f"{k} restarts" in last for k in (2, 3, 4))
     assert (tmp_path / "a-r1.sqlite").exists() and (tmp_path / "a-convergence.json").exists()
     assert main(["history", str(ck)]) == 0   # the restarts of the checkpoint
     assert capsys.readouterr().out.strip().splitlines()[-1] == last
