@@ -52,6 +52,13 @@ def test_criterion_on_hand_made_runs():
     assert c["spread"] == pytest.approx(0.02) and c["last_doubling_gain"] == pytest.approx(0.2)
     assert not c["converged"]
     assert not convergence_check([a], 0.05)["converged"]   # one run tests nothing
+    # two that agree are not enough when the plan asks for three
+    assert not convergence_check([a, b], 0.05, min_restarts=3)["converged"]
+    f = _res(-9.5, 100, [-9.5], [100])
+    assert convergence_check([a, b, f], 0.05, min_restarts=3)["converged"]
+    with pytest.raises(InputError):
+        RestartPlan(10, 30, 0.05, min_restarts=1)
+    assert "at least 3 restarts" in RestartPlan(10, 30, 0.05, growth=1.0, min_restarts=3).criterion()
 
 
 def sphere(x):

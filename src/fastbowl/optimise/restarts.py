@@ -4,7 +4,7 @@
 restart k seeded :func:`restart_seed` (``seed`` itself for k = 0) with the budget
 ``first_budget * growth**k`` (and, with ``popsize_growth`` > 1, CMA-ES's population
 ``popsize * popsize_growth**k``: IPOP, Auger & Hansen 2005), and stops after the first restart at
-which both hold (:func:`convergence_check`):
+which (after at least ``min_restarts`` restarts) both hold (:func:`convergence_check`):
 
 * the best two restarts' optima agree within ``tolerance`` (units of ``fun``), and
 * the last doubling of the budget gained less than ``tolerance``: over the restarts' evaluations
@@ -41,12 +41,15 @@ class RestartPlan:
     tolerance: float
     growth: float = 2.0
     popsize_growth: float = 1.0
+    min_restarts: int = 2
 
     def __post_init__(self):
         if not (isinstance(self.first_budget, (int, np.integer)) and self.first_budget >= 1):
             raise InputError(SOURCE, "first_budget", f"must be an integer >= 1, got {self.first_budget!r}")
         if not (isinstance(self.ceiling, (int, np.integer)) and self.ceiling >= self.first_budget):
             raise InputError(SOURCE, "ceiling", f"must be an integer >= first_budget, got {self.ceiling!r}")
+        if not (isinstance(self.min_restarts, (int, np.integer)) and self.min_restarts >= 2):
+            raise InputError(SOURCE, "min_restarts", f"must be an integer >= 2, got {self.min_restarts!r}")
         if not (self.tolerance > 0 and self.growth >= 1 and self.popsize_growth >= 1):
             raise InputError(SOURCE, "tolerance", "tolerance must be > 0, growth factors >= 1")
 
@@ -64,9 +67,9 @@ class RestartPlan:
     def criterion(self) -> str:
         b = self.budgets()
         return (f"independent restarts (budgets {', '.join(map(str, b))}: x{self.growth:g} each, "
-                f"ceiling {self.ceiling} evaluations) until the best two restarts agree within "
-                f"{self.tolerance:g} and the last doubling of the budget gained less than "
-                f"{self.tolerance:g}")
+                f"ceiling {self.ceiling} evaluations) until, after at least {self.min_restarts} "
+                f"restarts, the best two agree within {self.tolerance:g} and the last doubling of "
+                f"the budget gained less than {self.tolerance:g}")
 
 
 def restart_seed(seed: int, k: int) -> int:
@@ -99,9 +102,9 @@ def budget_curve(results) -> list[list[float]]:
     return out
 
 
-def convergence_check(results, tolerance: float) -> dict:
+def convergence_check(results, tolerance: float, min_restarts: int = 2) -> dict:
     """spread (best two restarts), gain of the last doubling of the budget, and whether both are
-    below ``tolerance`` (fun is minimised)."""
+    below ``tolerance`` with at least ``min_restarts`` restarts (fun is minimised)."""
     funs = sorted(float(r.fun) for r in results)
     spread = funs[1] - funs[0] if len(funs) >= 2 else None
     curve = budget_curve(results)
@@ -110,8 +113,9 @@ def convergence_check(results, tolerance: float) -> dict:
         n = curve[-1][0]
         half = [b for e, b in curve if e <= n / 2]
         gain = (half[-1] - curve[-1][1]) if half else None
-    ok = (spread is not None and gain is not None and math.isfinite(spread) and math.isfinite(gain)
-          and spread < tolerance and gain < tolerance)
+    ok = (len(funs) >= min_restarts and spread is not None and gain is not None
+          and math.isfinite(spread) and math.isfinite(gain) and spread < tolerance
+          and gain < tolerance)
     return {"converged": bool(ok), "spread": spread, "last_doubling_gain": gain, "curve": curve}
 
 
@@ -147,7 +151,7 @@ def minimize_until_converged(fun, bounds, *, plan: RestartPlan, seed: int = 0, c
         seeds.append(s)
         if on_restart is not None:
             on_restart(k, r)
-        check = convergence_check(results, plan.tolerance)
+        check = convergence_check(results, plan.tolerance, plan.min_restarts)
         if check["converged"]:
             break
     best = min(results, key=lambda r: r.fun)   # ties: the earlier restart

@@ -131,6 +131,10 @@ METHOD_OPTIONS = {"cmaes": {"sigma0": 0.02, "constraints": "al",
 CONVERGENCE_TOLERANCE_MPS = 0.05
 CEILINGS = {"technique": 40000, "configuration": 60000, "strength": 40000, "runup": 6000}
 RESTARTS = {"technique": 4, "configuration": 4, "strength": 4, "runup": 3}
+#: converged only after at least three restarts: two restarts of the technique study agreed by
+#: chance (seed 11: 38.331, 38.316 m/s; seed 12: 38.057, 38.072 m/s) while a third found 38.134
+#: and 38.479 m/s (docs/optimise-studies.md)
+MIN_RESTARTS = 3
 AUTO = "auto"
 DEFAULT_EVALUATIONS = {k: AUTO for k in STUDIES}
 
@@ -141,7 +145,7 @@ def restart_plan(study: str, ceiling: int | None = None):
 
     c = int(CEILINGS[study] if ceiling is None else ceiling)
     return RestartPlan(first_budget=max(1, c // RESTARTS[study]), ceiling=c, growth=1.0,
-                       tolerance=CONVERGENCE_TOLERANCE_MPS)
+                       tolerance=CONVERGENCE_TOLERANCE_MPS, min_restarts=MIN_RESTARTS)
 
 
 # ---- constraints (9.1, 9.2.1, 6.2.2) ---------------------------------------------------------
@@ -464,7 +468,9 @@ def search_study(score, table, search: dict, progress, checkpoint, study: str):
 
                 seeds_k = [restart_seed(int(kw["seed"]), i) for i in range(len(done))]
                 write_json(Path(checkpoint_for(checkpoint, "convergence")).with_suffix(".json"),
-                           _convergence(done, seeds_k, convergence_check(done, tol), criterion))
+                           _convergence(done, seeds_k,
+                                        convergence_check(done, tol, plan.min_restarts),
+                                        criterion))
 
         best, results, check, seeds = minimize_until_converged(
             score, table.bounds, plan=plan, checkpoint=checkpoint, resume=resume,
