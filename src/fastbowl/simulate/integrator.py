@@ -27,6 +27,7 @@ from fastbowl.model import layout as L
 from fastbowl.muscles.model import joint_torques_stage
 from fastbowl.simulate import ballistics
 from fastbowl.simulate.free import grip_stage
+from fastbowl.simulate.jitcache import call
 from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, envelope_cholesky_solve,
                                       fill_driven, free_system, trunk_functions)
 
@@ -207,8 +208,8 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg, muscles):
     _torques(sim, t, w.tau)
     if muscles is not None:  # pruned before typing when None
         if sim.muscles_on:
-            muscle_torques(sim, w, t, y, hg)
-    free_system(kd, w, x0, ball_on, sim.contact_on)
+            call(muscle_torques, (sim, w, t, y, hg))
+    call(free_system, (kd, w, x0, ball_on, sim.contact_on))
     ok = envelope_cholesky_solve(w.Mr, w.Fr, kd.env, nf, w.x, w.G)
     cs = kd.col_of_state
     for a in range(nf):
@@ -234,7 +235,7 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg, muscles):
         for i in range(12):
             dydt[c0 + i] = w.dcc[i]
     if hg > 0.0 and sim.grip_implicit and ok:
-        grip_stage(kd, w, ball_on, hg, y, dydt)
+        call(grip_stage, (kd, w, ball_on, hg, y, dydt))
     return ok
 
 
@@ -255,7 +256,7 @@ def release_g(kd, sim, w, t, y, x0, ball_on):
     """
     set_state(kd, sim, w, t, y)
     if sim.release_rule == RELEASE_LANDING_DISTANCE:
-        free_system(kd, w, x0, ball_on, sim.contact_on)
+        call(free_system, (kd, w, x0, ball_on, sim.contact_on))
         th = w.th[A_UPPER_ARM]
         past = (th - 0.5 * math.pi + math.pi) % (2.0 * math.pi) - math.pi < 0.0
         if not past:
@@ -351,7 +352,8 @@ def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles):
             ytmp[ia] = y[ia] + h * acc
             ytmp[ip] = y[ip] + h * acp
             hg = h * tab.ai[st, st]
-        ok = rhs(kd, sim, w, t + tab.c[st] * h, ytmp, x0, ball_on, k[st], hg, muscles) and ok
+        ok = call(rhs, (kd, sim, w, t + tab.c[st] * h, ytmp, x0, ball_on, k[st], hg,
+                        muscles)) and ok
     for i in range(n):
         acc = 0.0
         ea = 0.0
@@ -445,10 +447,10 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
     n_out_max = out_t.shape[0]
 
     # initial contact state and first stage
-    ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)
+    ok = call(rhs, (kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles))
     n_rhs += 1
     initial_contact(kd, w, x0, inside, pen_prev, xprev)
-    ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles) and ok
+    ok = call(rhs, (kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)) and ok
     n_rhs += 1
     if not ok:
         return DIVERGED_SOLVE, t, n_out, n_rhs, n_steps, n_rej, t_rel
@@ -458,7 +460,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
         _put_x0(out_x0, n_out, x0)
         out_ball[n_out] = ball_on
         n_out += 1
-    g_prev = release_g(kd, sim, w, t, y, x0, ball_on) if sim.release_on else -1.0
+    g_prev = call(release_g, (kd, sim, w, t, y, x0, ball_on)) if sim.release_on else -1.0
     h = min(st.h0, hmax)
     beta = st.beta
     expo1 = 1.0 / (tab.order + 1) - 0.75 * beta
@@ -477,7 +479,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
         if t + h >= t_stop:
             h = t_stop - t
             last = True
-        ok = _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles)
+        ok = call(_step, (kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles))
         n_rhs += s - 1
         finite = True
         for i in range(n):
@@ -521,12 +523,12 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
             for i in range(n):
                 k[0, i] = k[s - 1, i]
         else:
-            ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)
+            ok = call(rhs, (kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles))
             n_rhs += 1
             _imex_first_stage(sim, tab, k)
         released_now = False
         if sim.release_on and ball_on:
-            g = release_g(kd, sim, w, t, y, x0, ball_on)
+            g = call(release_g, (kd, sim, w, t, y, x0, ball_on))
             if g_prev < 0.0 and g >= 0.0:
                 # locate the crossing on the Hermite interpolant, then step there exactly
                 lo = t_old
@@ -534,7 +536,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
                 for _ in range(60):
                     mid = 0.5 * (lo + hi)
                     _hermite(t_old, yprev, fprev, t, y, k[0], mid, yint)
-                    if release_g(kd, sim, w, mid, yint, x0, ball_on) >= 0.0:
+                    if call(release_g, (kd, sim, w, mid, yint, x0, ball_on)) >= 0.0:
                         hi = mid
                     else:
                         lo = mid
@@ -544,8 +546,8 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
                 for i in range(n):
                     y[i] = yprev[i]
                     k[0, i] = fprev[i]
-                ok = _step(kd, sim, w, tab, t_old, y, t_ev - t_old, k, x0, ball_on, ytmp, ynew, err,
-                           muscles)
+                ok = call(_step, (kd, sim, w, tab, t_old, y, t_ev - t_old, k, x0, ball_on, ytmp,
+                                  ynew, err, muscles))
                 n_rhs += s - 1
                 t = t_ev
                 for i in range(n):
@@ -563,7 +565,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
         # from the FSAL last stage or the new first stage (release_g re-sets the same state);
         # only a located release moved the state since (k[0] is re-evaluated below then)
         if released_now:
-            rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)
+            call(rhs, (kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles))
             n_rhs += 1
         changed = _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces)
         if released_now:
@@ -583,7 +585,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
             t_stop = min(t_max, t + after_release)
             changed = True
         if changed or released_now:
-            ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)
+            ok = call(rhs, (kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles))
             n_rhs += 1
             _imex_first_stage(sim, tab, k)
         if not ok:

@@ -7,13 +7,24 @@ them ourselves: every module of the package that uses numba's ``cache=True``, an
 module those import (transitively; e.g. model/layout.py, whose tables are frozen into the
 kernels). We hash all of them and clear the compiled modules' cache files when the hash changes,
 so a stale kernel never runs.
+
+It also holds ``call(kernel, args)``, the way a compiled function calls a heavy compiled kernel
+once compiled: through a symbol resolved when the caller is loaded, instead of numba's linking
+of the kernel's LLVM module into the caller (which re-optimises and re-generates the kernel's
+code in every caller, at every level above it).
 """
 
 from __future__ import annotations
 
 import ast
 import hashlib
+import importlib
 from pathlib import Path
+
+from llvmlite import binding as _ll
+from numba.core import cgutils as _cgutils
+from numba.core import types as _types
+from numba.core.extending import intrinsic as _intrinsic
 
 _PKG = Path(__file__).resolve().parent.parent  # src/fastbowl
 
@@ -122,3 +133,63 @@ def ensure_fresh() -> None:
         stamp.write_text(f"{digest} {quick}\n")
     except OSError:  # read-only install: numba falls back to its own rules
         pass
+
+
+# ---- calling a compiled kernel through its own compiled code -----------------------------------
+
+class _Kernel:
+    """One compiled kernel and signature as a process symbol: calling it compiles the kernel for
+    ``argtypes`` (or loads it from numba's cache) and registers the address of its native
+    function under ``symbol``. It is a reload hook of every caller (numba runs a cached
+    function's hooks before loading its code, so the symbol resolves): picklable, hashable."""
+
+    def __init__(self, module: str, qualname: str, argtypes: tuple):
+        self.module = module
+        self.qualname = qualname
+        self.argtypes = tuple(argtypes)
+        key = repr(tuple(str(a) for a in self.argtypes)).encode()
+        self.symbol = f"fastbowl.{module}.{qualname}.{hashlib.sha1(key).hexdigest()[:16]}"
+
+    def __eq__(self, other):
+        return isinstance(other, _Kernel) and other.symbol == self.symbol
+
+    def __hash__(self):
+        return hash(self.symbol)
+
+    def __call__(self):
+        disp = getattr(importlib.import_module(self.module), self.qualname)
+        disp.compile(self.argtypes)
+        cres = disp.overloads[self.argtypes]
+        _ll.add_symbol(self.symbol,
+                       cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name))
+        return cres.signature.return_type
+
+
+@_intrinsic
+def call(typingctx, kernel, args):
+    """``call(kernel, (a, b, ...))`` in compiled code: ``kernel(a, b, ...)`` for a numba
+    dispatcher ``kernel`` (a global of the caller), through the kernel's own compiled code.
+
+    The kernel is compiled once, in its own module; the caller declares its native function and
+    calls it by symbol (numba's calling convention and exception propagation, as for a linked
+    call), so the caller's module holds none of the kernel's code. The caller's cache entry
+    stays valid in a new process: the symbol is registered again by its reload hook (_Kernel)
+    before the cached code is loaded. The cost is one call that LLVM cannot inline."""
+    disp = kernel.dispatcher
+    argtypes = tuple(_types.unliteral(a) for a in args.types)
+    k = _Kernel(disp.py_func.__module__, disp.py_func.__qualname__, argtypes)
+    restype = k()
+    sig = restype(kernel, args)
+
+    def codegen(context, builder, signature, llargs):
+        vals = [context.cast(builder, builder.extract_value(llargs[1], i), t, u)
+                for i, (t, u) in enumerate(zip(args.types, argtypes))]
+        fnty = context.call_conv.get_function_type(restype, argtypes)
+        fn = _cgutils.get_or_insert_function(builder.module, fnty, k.symbol)
+        context.active_code_library._reload_init.add(k)
+        status, out = context.call_conv.call_function(builder, fn, restype, argtypes, vals)
+        with _cgutils.if_unlikely(builder, status.is_error):
+            context.call_conv.return_status_propagate(builder, status)
+        return out
+
+    return sig, codegen
