@@ -283,7 +283,7 @@ def _hermite(t0, y0, f0, t1, y1, f1, t, out):
 @njit(cache=True, inline="always")
 def _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces):
     """fastbowl.forces.contact.contact_update (the touchdown/take-off bookkeeping)."""
-    return contact_update(kd, w, x0, inside, pen_prev, xprev, bounces)
+    return call(contact_update, (kd, w, x0, inside, pen_prev, xprev, bounces))
 
 
 @njit(cache=True, inline="always")
@@ -449,7 +449,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
     # initial contact state and first stage
     ok = call(rhs, (kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles))
     n_rhs += 1
-    initial_contact(kd, w, x0, inside, pen_prev, xprev)
+    call(initial_contact, (kd, w, x0, inside, pen_prev, xprev))
     ok = call(rhs, (kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)) and ok
     n_rhs += 1
     if not ok:
@@ -535,7 +535,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
                 hi = t
                 for _ in range(60):
                     mid = 0.5 * (lo + hi)
-                    _hermite(t_old, yprev, fprev, t, y, k[0], mid, yint)
+                    call(_hermite, (t_old, yprev, fprev, t, y, k[0], mid, yint))
                     if call(release_g, (kd, sim, w, mid, yint, x0, ball_on)) >= 0.0:
                         hi = mid
                     else:
@@ -557,7 +557,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
         # outputs inside (t_old, t]
         if not released_now:
             while n_out < n_out_max and out_t[n_out] <= t + 1e-15:
-                _hermite(t_old, yprev, fprev, t, y, k[0], out_t[n_out], out_y[n_out])
+                call(_hermite, (t_old, yprev, fprev, t, y, k[0], out_t[n_out], out_y[n_out]))
                 _put_x0(out_x0, n_out, x0)
                 out_ball[n_out] = ball_on
                 n_out += 1
