@@ -129,7 +129,10 @@ def _overhead_ms(mode: str, runs: int):
 
     sim = Simulator("felton2014", mode)
     sim.run()
-    integrate = I.integrate
+    # Simulator.run calls integrate's compiled entry point, sim._integrate (older trees: the
+    # module's I.integrate): wrapped to time the integration's own thread CPU
+    own = getattr(sim, "_integrate", None) is not None
+    integrate = sim._integrate if own else I.integrate
     inner = [0.0]
 
     def timed(*args):
@@ -138,7 +141,10 @@ def _overhead_ms(mode: str, runs: int):
         inner[0] = time.thread_time() - c0
         return r
 
-    I.integrate = timed  # Simulator.run calls it through the module
+    if own:
+        sim._integrate = timed
+    else:
+        I.integrate = timed
     over, cpu = [], []
     try:
         for _ in range(max(runs, 40)):
@@ -147,7 +153,10 @@ def _overhead_ms(mode: str, runs: int):
             cpu.append(time.thread_time() - c0 - inner[0])
             over.append((time.perf_counter() - t0 - r.summary["wall_time_s"]) * 1e3)
     finally:
-        I.integrate = integrate
+        if own:
+            sim._integrate = integrate
+        else:
+            I.integrate = integrate
     return statistics.median(over), statistics.median(cpu) * 1e3
 
 

@@ -33,7 +33,7 @@ LAYERS = (
                          "fastbowl.simulate.performance_input", "fastbowl.simulate.output")),
     ("integrator", ("fastbowl.simulate.integrator", "fastbowl.simulate.tableaus")),
     ("observation", ("fastbowl.simulate.observe",)),
-    ("simulator", ("fastbowl.simulate.simulator",)),
+    ("simulator", ("fastbowl.simulate.simulator", "fastbowl.simulate.precompile")),
     ("simulate entry points", ("fastbowl.simulate.api", "fastbowl.simulate")),
     ("scoring", ("fastbowl.scoring", "fastbowl.scoring.*")),
     ("report", ("fastbowl.report", "fastbowl.report.*")),

@@ -20,7 +20,8 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, typeof
+from numba.core import types
 
 from fastbowl.forces.contact import contact_update, initial_contact
 from fastbowl.model import layout as L
@@ -603,3 +604,29 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
         if released_now and after_release <= 0.0:
             break
     return status, t, n_out, n_rhs, n_steps, n_rej, t_rel
+
+
+def kernel_types(ft, sim: SimConfig, w, tab: Tableau, st: Settings, out: Outputs, scr: Scratch,
+                 muscles) -> dict:
+    """The argument types each compiled kernel of an integration is called with (integrate's
+    arguments; the others as integrate and the Python callers call them): {dispatcher:
+    argtypes}, for compiling them ahead (fastbowl.simulate.precompile)."""
+    T = typeof
+    f8 = types.float64
+    b1 = types.boolean
+    kd, sc, ww, tb, mus = T(ft), T(sim), T(w), T(tab), T(muscles)
+    y = T(np.zeros(1))
+    ks = {
+        integrate: (kd, sc, ww, tb, y, T(st), T(out), T(scr), mus),
+        rhs: (kd, sc, ww, f8, y, y, b1, y, f8, mus),
+        _step: (kd, sc, ww, tb, f8, y, f8, T(scr.k), y, b1, y, y, y, mus),
+        release_g: (kd, sc, ww, f8, y, y, b1),
+        free_system: (kd, ww, y, b1, b1),
+        grip_stage: (kd, ww, b1, f8, y, y),
+        contact_update: (kd, ww, y, T(scr.inside), y, y, T(scr.bounces)),
+        initial_contact: (kd, ww, y, T(scr.inside), y, y),
+        _hermite: (f8, y, y, f8, y, y, f8, y),
+    }
+    if sim.muscles_on:
+        ks[muscle_torques] = (sc, ww, f8, y, f8)
+    return ks

@@ -17,11 +17,13 @@ code in every caller, at every level above it).
 from __future__ import annotations
 
 import ast
+import ctypes
 import hashlib
 import importlib
 from pathlib import Path
 
 from llvmlite import binding as _ll
+from numba import typeof as _typeof
 from numba.core import cgutils as _cgutils
 from numba.core import types as _types
 from numba.core.extending import intrinsic as _intrinsic
@@ -137,6 +139,31 @@ def ensure_fresh() -> None:
 
 # ---- calling a compiled kernel through its own compiled code -----------------------------------
 
+#: the return type of each kernel compiled code calls through ``call`` ("module.name"): what a
+#: caller is typed with where the kernel is not compiled in the same process (``defer``);
+#: checked against the compiled kernel's wherever it is
+RETURNS = {
+    "fastbowl.simulate.free.free_system": _types.none,
+    "fastbowl.simulate.free.grip_stage": _types.none,
+    "fastbowl.simulate.integrator.muscle_torques": _types.none,
+    "fastbowl.simulate.integrator.rhs": _types.boolean,
+    "fastbowl.simulate.integrator._step": _types.boolean,
+    "fastbowl.simulate.integrator.release_g": _types.float64,
+    "fastbowl.simulate.integrator._hermite": _types.none,
+    "fastbowl.forces.contact.initial_contact": _types.none,
+    "fastbowl.forces.contact.contact_update": _types.boolean,
+}
+_DEFERRED: set[str] = set()
+
+
+def defer(names) -> None:
+    """Compile none of these kernels ("module.name", in RETURNS) in this process: their callers
+    are compiled (into numba's cache) against a placeholder address, resolved to the kernel's
+    own code when a later process loads them. For a process that compiles and never runs
+    (fastbowl.simulate.precompile's children)."""
+    _DEFERRED.update(n for n in names if n in RETURNS)
+
+
 class _Kernel:
     """One compiled kernel and signature as a process symbol: calling it compiles the kernel for
     ``argtypes`` (or loads it from numba's cache) and registers the address of its native
@@ -157,12 +184,20 @@ class _Kernel:
         return hash(self.symbol)
 
     def __call__(self):
+        name = f"{self.module}.{self.qualname}"
+        if name in _DEFERRED:
+            # never called here: libc's abort, should it be
+            _ll.add_symbol(self.symbol, ctypes.cast(ctypes.CDLL(None).abort, ctypes.c_void_p).value)
+            return RETURNS[name]
         disp = getattr(importlib.import_module(self.module), self.qualname)
         disp.compile(self.argtypes)
         cres = disp.overloads[self.argtypes]
         _ll.add_symbol(self.symbol,
                        cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name))
-        return cres.signature.return_type
+        ret = cres.signature.return_type
+        if name in RETURNS and RETURNS[name] != ret:
+            raise TypeError(f"jitcache.RETURNS[{name!r}] is {RETURNS[name]}, the kernel returns {ret}")
+        return ret
 
 
 @_intrinsic
@@ -193,3 +228,14 @@ def call(typingctx, kernel, args):
         return out
 
     return sig, codegen
+
+
+def entry(disp, args):
+    """``disp``'s compiled entry point for the types of ``args`` (compiled, or loaded from the
+    cache, if need be). Calling it skips numba's dispatch on the argument types, which types
+    every array of a NamedTuple in Python: ~30 us a call for the core's tables (FreeTables,
+    SimConfig, Work), against ~13 us for the entry point's unboxing alone. For a caller whose
+    every call passes arguments of these types (the entry point does not check them)."""
+    sig = tuple(_typeof(a) for a in args)
+    disp.compile(sig)
+    return disp.overloads[sig].entry_point

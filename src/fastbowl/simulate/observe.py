@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, typeof
+from numba.core import types
 
 from fastbowl import __version__
 from fastbowl.bowler import JOINTS
@@ -26,9 +27,11 @@ from fastbowl.muscles.layout import ACTIONS
 from fastbowl.muscles.layout import ANGLES as MUSCLE_ANGLE_ORDER
 from fastbowl.simulate import integrator as I
 from fastbowl.simulate.free import free_kinematics
+from fastbowl.simulate.jitcache import entry
 from fastbowl.simulate.kernel import (NQ, TRUNK, anatomical_angles, free_system, free_tables,
                                       full_from_free)
-from fastbowl.simulate.penalties import WRAPPED, as_dict, penalties, penalty_array
+from fastbowl.simulate.penalties import (WRAPPED, as_dict, penalties, penalty_array, penalty_types,
+                                         penalty_values)
 
 STATUS_TEXT = {I.RELEASED: "ok", I.NO_RELEASE: "ok", I.DIVERGED_NONFINITE: "diverged",
                I.DIVERGED_STEP: "diverged", I.DIVERGED_STEPS: "diverged", I.DIVERGED_SOLVE: "diverged"}
@@ -85,6 +88,10 @@ class Observer:
         self.total_mass = float(model.kd.body_mass.sum())
         #: (mass, point) of each body, in body order
         self.body_points = tuple(zip(model.kd.body_mass.tolist(), model.kd.body_point.tolist()))
+        #: compiled entry points, resolved on first use (jitcache.entry): the right-hand side
+        #: and sample_states, called with this observer's tables and arrays of fixed types
+        self._rhs = None
+        self._sample = None
 
     @property
     def ft_all(self):
@@ -99,7 +106,12 @@ def evaluate(obs, w, t, y, x0, ball_on):
     torques, anatomical angles) and obs.dydt."""
     y = np.ascontiguousarray(y, dtype=float)
     x0 = np.ascontiguousarray(x0, dtype=float)
-    I.rhs(obs.ft, obs.sim, w, float(t), y, x0, bool(ball_on), obs.dydt, 0.0, obs.muscles)
+    if y.ndim != 1 or x0.ndim != 1:
+        raise ValueError("evaluate: y and x0 must be vectors")
+    args = (obs.ft, obs.sim, w, float(t), y, x0, bool(ball_on), obs.dydt, 0.0, obs.muscles)
+    if obs._rhs is None:
+        obs._rhs = entry(I.rhs, args)
+    obs._rhs(*args)
 
 
 def sample_state(obs, sim, w, t, y, x0, ball_on):
@@ -411,6 +423,21 @@ def sample_states(kd, sim, w, n, times, ys, x0s, extra_t, extra_y, extra_x0, pts
                     out_grf, out_pos, out_vel, out_com, out_ang, mtot, ang_perm, ang_wrap)
 
 
+def kernel_types(obs, sim, w) -> dict:
+    """The argument types the observations call their compiled kernels with (sample_states,
+    penalties.penalty_values, front_peak): {dispatcher: argtypes}
+    (fastbowl.simulate.precompile)."""
+    T = typeof
+    a1, a2, a3 = (T(np.zeros((1,) * d)) for d in (1, 2, 3))
+    i1 = T(np.zeros(1, np.int64))
+    return {
+        sample_states: (T(obs.ft), T(sim), T(w), types.int64, a1, a2, a2, a1, a2, a1, i1, a2, a2,
+                        a3, a3, a3, a2, a2, i1, T(_ANG_WRAP)),
+        penalty_values: penalty_types(),
+        front_peak: (a1, types.float64, a2, a1),  # as observe_full calls it
+    }
+
+
 def state_kinematics(obs, sim, w, times, ys, compiled: bool = True):
     """COM [k, 4] (x, y, vx, vy) and ball position and velocity [k, 2] at k states (hand-ball
     springs on, no contact history): what the summary reads at FFC and at release.
@@ -477,8 +504,11 @@ def observe_summary(model, sim, w, times, ys, x0s, balls, info, mode, y0, obs,
     vel_ = np.empty((m, _PTS.size, 2))
     com_ = np.empty((m, 4))
     ang_ = np.empty((m, _NANG))
-    sample_states(obs.ft, sim, w, n, times, ys, x0s, xt, xy, _NAN6, _PTS, q_, u_, grf_, pos_,
-                  vel_, com_, ang_, _ANG_PERM, _ANG_WRAP)
+    args = (obs.ft, sim, w, n, times, ys, x0s, xt, xy, _NAN6, _PTS, q_, u_, grf_, pos_, vel_, com_,
+            ang_, _ANG_PERM, _ANG_WRAP)
+    if obs._sample is None:
+        obs._sample = entry(sample_states, args)
+    obs._sample(*args)
     ib = SUMMARY_POINTS.index("ball")
     kin = (com_[n:], pos_[n:, ib], vel_[n:, ib])
     q, u, grf_pts, pos, vel, com, ang = (q_[:n], u_[:n], grf_[:n], pos_[:n], vel_[:n], com_[:n],

@@ -11,7 +11,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, typeof
+from numba.core import types
 
 from fastbowl.model import layout as L
 from fastbowl.bowler import JOINTS
@@ -135,6 +136,14 @@ def penalty_array(times, t_end, grf, pos, ankle, q, ang) -> np.ndarray:
     penalty_values(times, float(t_end), grf, _FRONT, pos, ankle, q, ang, _WOB, _WOB_LIM, _ANG,
                    _ANG_WRAP, _ANG_LO, _ANG_HI, out)
     return out
+
+
+def penalty_types() -> tuple:
+    """penalty_values' argument types as penalty_array calls it (for compiling it ahead)."""
+    a1, a2, a3 = (typeof(np.zeros((1,) * d)) for d in (1, 2, 3))
+    T = typeof
+    return (a1, types.float64, a3, T(_FRONT), a3, types.int64, a2, a2, T(_WOB), T(_WOB_LIM),
+            T(_ANG), T(_ANG_WRAP), T(_ANG_LO), T(_ANG_HI), a1)
 
 
 def as_dict(values) -> dict[str, float]:

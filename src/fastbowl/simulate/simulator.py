@@ -59,8 +59,10 @@ from fastbowl.muscles.layout import ACTIONS
 from fastbowl.muscles.model import initial_cc_kernel
 from fastbowl.muscles.pack import pack_activations, pack_generators, pack_passive
 from fastbowl.simulate import integrator as I
+from fastbowl.simulate.jitcache import entry
 from fastbowl.simulate.kernel import NQ, TRUNK, new_work
 from fastbowl.simulate.observe import Observer, evaluate, observe_full, observe_summary
+from fastbowl.simulate.precompile import precompile
 from fastbowl.simulate.tableaus import METHODS
 
 ACT_COLUMNS = ("a0", "a1", "ts1", "tr1", "a2", "ts2", "tr2")
@@ -344,6 +346,7 @@ class Simulator:
                                  np.zeros((self.out_t.size, 6)),
                                  np.zeros(self.out_t.size, np.bool_))
         self.scratch = I.integrate_scratch(self.tableau, ny)
+        self._integrate = None  # integrate's compiled entry point (jitcache.entry), on first run
         # the bowler's values of everything a run may change (the tables are edited in place
         # per run and reset from these)
         kd = self.model.kd
@@ -355,6 +358,8 @@ class Simulator:
             gen=self.config.gen.copy(), pas=self.config.pas.copy(),
             release_par=self.config.release_par.copy())
         self._lj = float(b["segments"]["bowling_hand"]["length"])
+        # the first run after an install: the kernels compiled in parallel (a no-op once cached)
+        precompile(self)
 
     def __getstate__(self):
         return {"bowler": (self.bowler.data, self.bowler.path, self.bowler.name),
@@ -462,12 +467,17 @@ class Simulator:
         elif initial is not None:
             raise InputError(None, "initial", "give either y0 or initial offsets, not both")
         y0 = np.ascontiguousarray(y0, dtype=float)
+        if y0.shape != (self.outputs.y.shape[1],):
+            raise InputError(None, "y0", f"must have shape ({self.outputs.y.shape[1]},), "
+                             f"got {y0.shape}")
         obs = self.observer
         out = self.outputs
         scr = self.scratch
+        args = (obs.ft, sim, self.work, self.tableau, y0, self.settings, out, scr, obs.muscles)
+        if self._integrate is None:
+            self._integrate = entry(I.integrate, args)
         t0 = time.perf_counter()
-        status, t_end, n_out, n_rhs, n_steps, n_rej, t_rel = I.integrate(
-            obs.ft, sim, self.work, self.tableau, y0, self.settings, out, scr, obs.muscles)
+        status, t_end, n_out, n_rhs, n_steps, n_rej, t_rel = self._integrate(*args)
         wall = time.perf_counter() - t0
         info = dict(status=int(status), t_end=float(t_end), n_rhs=int(n_rhs),
                     n_steps=int(n_steps), n_rejected=int(n_rej),
