@@ -7,13 +7,16 @@ src/fastbowl/simulate/__pycache__/fastbowl-kernel.stamp) to see the compile; wit
 it shows the loading. Listens to numba's "numba:compile" events and prints, per compiled
 function, the process CPU inside its compilation exclusive of the callees compiled meanwhile
 (inclusive in brackets) and the number of signatures; then the split import / set-up / first
-simulate (compile + run) / second simulate.
+simulate (compile + run) / second simulate. The compile is profiled in this process:
+``FASTBOWL_PARALLEL_JIT=0`` is set, so a first Simulator does not compile in child processes
+(fastbowl.simulate.precompile).
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
+import os
 import time
 
 
@@ -22,6 +25,7 @@ def main() -> None:
     ap.add_argument("--mode", default="angle", choices=("angle", "torque"))
     ap.add_argument("--top", type=int, default=25)
     args = ap.parse_args()
+    os.environ["FASTBOWL_PARALLEL_JIT"] = "0"
     c0 = time.process_time()
     from numba.core import event
 

@@ -102,7 +102,7 @@ def test_a_caller_compiled_against_a_deferred_kernel_runs_once_loaded(tmp_path):
     assert out["caller_misses"] == 0 and out["caller_hits"] == 1  # the deferred compile's entry
 
 
-def test_precompile_types_each_kernel_as_the_run_calls_it():
+def test_precompile_types_each_kernel_as_the_run_calls_it(monkeypatch):
     """Every kernel of simulate.precompile.kernels, with the argument types listed there, is one
     the runs compiled or loaded (so the children's cache entries are the ones a run loads), and
     the parts name only listed kernels."""
@@ -118,4 +118,7 @@ def test_precompile_types_each_kernel_as_the_run_calls_it():
     for part in precompile.PARTS:
         assert set(part) <= set(ks)
     assert set(jitcache.RETURNS) <= set(ks)  # every kernel called through call() is listed
+    monkeypatch.setenv("FASTBOWL_PARALLEL_JIT", "1")  # whatever the load
+    monkeypatch.setattr(precompile, "_CHECKED", set())
     assert not precompile.wanted(sim)  # cached: no children
+    assert not precompile.wanted(sim)  # and checked once per process and configuration

@@ -10,9 +10,11 @@ cache. Wall time, not CPU, is what it saves: the children each import the packag
 small helpers both parts call are compiled in each.
 
 It runs only where it can help: numba's cache holds no ``integrate`` for this configuration,
-the machine has at least two CPUs, the process is not itself a child, and the environment does
-not set ``FASTBOWL_PARALLEL_JIT=0``. A child that fails leaves the rest to the parent's own
-compilation (the result is the same; only the time differs).
+the machine has at least two CPUs and an idle one (1-minute load average <= CPUs - 1.5: on a
+busy machine the children only add their imports; measured, docs/simulator.md), the process is
+not itself a child, and the environment does not set ``FASTBOWL_PARALLEL_JIT=0``
+(``FASTBOWL_PARALLEL_JIT=1`` skips the load test). A child that fails leaves the rest to the
+parent's own compilation (the result is the same; only the time differs).
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from fastbowl.simulate import jitcache
 from fastbowl.simulate import observe as O
 
 _CHILD = "FASTBOWL_PRECOMPILE_CHILD"
+_CHECKED: set = set()  # the configurations wanted() has looked at in this process
 
 
 def kernels(simulator) -> dict[str, tuple]:
@@ -73,12 +76,24 @@ def _cached(disp, argtypes) -> bool:
 
 
 def wanted(simulator) -> bool:
-    """Whether precompile(simulator) would start children (see the module docstring)."""
-    if os.environ.get(_CHILD) or os.environ.get("FASTBOWL_PARALLEL_JIT", "1") == "0":
+    """Whether precompile(simulator) would start children (see the module docstring). Checked
+    once per process and configuration (with or without torque generators)."""
+    flag = os.environ.get("FASTBOWL_PARALLEL_JIT", "")
+    if os.environ.get(_CHILD) or flag == "0":
         return False
-    if (os.cpu_count() or 1) < 2:
+    cpus = os.cpu_count() or 1
+    if cpus < 2:
         return False
-    return not _cached(I.integrate, kernels(simulator)["fastbowl.simulate.integrator.integrate"][1])
+    key = simulator.observer.muscles is None
+    if key in _CHECKED:
+        return False
+    _CHECKED.add(key)
+    if flag != "1" and os.getloadavg()[0] > cpus - 1.5:
+        return False  # no idle core: two children would only add their imports
+    args = I.kernel_types(simulator.observer.ft, simulator.config, simulator.work,
+                          simulator.tableau, simulator.settings, simulator.outputs,
+                          simulator.scratch, simulator.observer.muscles)[I.integrate]
+    return not _cached(I.integrate, args)
 
 
 def precompile(simulator) -> bool:
