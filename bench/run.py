@@ -23,10 +23,9 @@ also measures the first ``fastbowl simulate`` (torque, the CLI's default) after 
 every ``*.nbi``/``*.nbc`` under src/fastbowl and the kernel stamp deleted first, in a fresh
 interpreter (``first_run_s``: wall; ``first_run_s_cpu``: the child's user + system CPU, its own
 children's included; the same figures also as ``fresh_install_first_simulate_s`` / ``_cpu_s``),
-before the other figures (which then compile what they use). The run is the user's: where a
-CPU is idle it compiles in two child processes (fastbowl.simulate.precompile);
-``FASTBOWL_PARALLEL_JIT=0`` (or ``=1``) in the environment measures it in one process (or in
-two whatever the load).
+before the other figures (which then compile what they use). ``FASTBOWL_PARALLEL_JIT=1`` in
+the environment measures it compiling in two child processes (fastbowl.simulate.precompile;
+off by default).
 
     python bench/run.py --baseline PATH [--fresh-jit]
 

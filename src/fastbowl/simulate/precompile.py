@@ -9,12 +9,13 @@ other part are only declared (``jitcache.deferred``), then the parent loads them
 cache. Wall time, not CPU, is what it saves: the children each import the package, and the
 small helpers both parts call are compiled in each.
 
-It runs only where it can help: numba's cache holds no ``integrate`` for this configuration,
-the machine has at least two CPUs and an idle one (1-minute load average <= CPUs - 1.5: on a
-busy machine the children only add their imports; measured, docs/simulator.md), the process is
-not itself a child, and the environment does not set ``FASTBOWL_PARALLEL_JIT=0``
-(``FASTBOWL_PARALLEL_JIT=1`` skips the load test). A child that fails leaves the rest to the
-parent's own compilation (the result is the same; only the time differs).
+It is off unless the environment sets ``FASTBOWL_PARALLEL_JIT=1``: measured on the 2-CPU
+machine this was written on, it never won (docs/simulator.md, "Figures, compile once": the two
+children's wall time never fell below their CPU time). With it on, it runs where numba's cache
+holds no ``integrate`` for this configuration, the machine has at least two CPUs and the
+process is not itself a child (checked once per process and configuration). A child that
+fails leaves the rest to the parent's own compilation (the result is the same; only the time
+differs).
 """
 
 from __future__ import annotations
@@ -78,18 +79,14 @@ def _cached(disp, argtypes) -> bool:
 def wanted(simulator) -> bool:
     """Whether precompile(simulator) would start children (see the module docstring). Checked
     once per process and configuration (with or without torque generators)."""
-    flag = os.environ.get("FASTBOWL_PARALLEL_JIT", "")
-    if os.environ.get(_CHILD) or flag == "0":
+    if os.environ.get(_CHILD) or os.environ.get("FASTBOWL_PARALLEL_JIT") != "1":
         return False
-    cpus = os.cpu_count() or 1
-    if cpus < 2:
+    if (os.cpu_count() or 1) < 2:
         return False
     key = simulator.observer.muscles is None
     if key in _CHECKED:
         return False
     _CHECKED.add(key)
-    if flag != "1" and os.getloadavg()[0] > cpus - 1.5:
-        return False  # no idle core: two children would only add their imports
     args = I.kernel_types(simulator.observer.ft, simulator.config, simulator.work,
                           simulator.tableau, simulator.settings, simulator.outputs,
                           simulator.scratch, simulator.observer.muscles)[I.integrate]

@@ -358,7 +358,8 @@ class Simulator:
             gen=self.config.gen.copy(), pas=self.config.pas.copy(),
             release_par=self.config.release_par.copy())
         self._lj = float(b["segments"]["bowling_hand"]["length"])
-        # the first run after an install: the kernels compiled in parallel (a no-op once cached)
+        # the first run after an install: the kernels compiled in parallel, where
+        # FASTBOWL_PARALLEL_JIT=1 asks for it (a no-op once cached)
         precompile(self)
 
     def __getstate__(self):
