@@ -24,6 +24,7 @@ from pathlib import Path
 
 from llvmlite import binding as _ll
 from numba import typeof as _typeof
+from numba._dispatcher import compute_fingerprint as _dispatch_key
 from numba.core import cgutils as _cgutils
 from numba.core import types as _types
 from numba.core.extending import intrinsic as _intrinsic
@@ -236,6 +237,18 @@ def entry(disp, args):
     every array of a NamedTuple in Python: ~30 us a call for the core's tables (FreeTables,
     SimConfig, Work), against ~13 us for the entry point's unboxing alone. For a caller whose
     every call passes arguments of these types (the entry point does not check them)."""
-    sig = tuple(_typeof(a) for a in args)
-    disp.compile(sig)
-    return disp.overloads[sig].entry_point
+    try:  # numba's own dispatch key (dtype, layout, ... of each argument), computed in C
+        key = (disp, tuple(_dispatch_key(a) for a in args))
+    except (TypeError, ValueError):
+        key = None
+    ep = _ENTRIES.get(key) if key is not None else None
+    if ep is None:
+        sig = tuple(_typeof(a) for a in args)  # ~0.5 ms for the core's tables
+        disp.compile(sig)
+        ep = disp.overloads[sig].entry_point
+        if key is not None:
+            _ENTRIES[key] = ep
+    return ep
+
+
+_ENTRIES: dict = {}  # (dispatcher, argument fingerprints) -> entry point, for this process
