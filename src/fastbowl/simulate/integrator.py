@@ -20,13 +20,15 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, typeof
+from numba.core import types
 
 from fastbowl.forces.contact import contact_update, initial_contact
 from fastbowl.model import layout as L
 from fastbowl.muscles.model import joint_torques_stage
 from fastbowl.simulate import ballistics
 from fastbowl.simulate.free import grip_stage, wobble_stage_rates, wobble_stage_system
+from fastbowl.simulate.jitcache import call
 from fastbowl.simulate.kernel import (TRUNK, anatomical_angles, envelope_cholesky_solve,
                                       fill_driven, free_system, trunk_functions)
 
@@ -209,8 +211,8 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg, muscles):
     _torques(sim, t, w.tau)
     if muscles is not None:  # pruned before typing when None
         if sim.muscles_on:
-            muscle_torques(sim, w, t, y, hg)
-    free_system(kd, w, x0, ball_on, sim.contact_on)
+            call(muscle_torques, (sim, w, t, y, hg))
+    call(free_system, (kd, w, x0, ball_on, sim.contact_on))
     wobble = hg > 0.0 and sim.wobble_implicit
     if wobble:
         wobble_stage_system(kd, w, hg, y, w.gz[4])
@@ -239,7 +241,7 @@ def rhs(kd, sim, w, t, y, x0, ball_on, dydt, hg, muscles):
         for i in range(12):
             dydt[c0 + i] = w.dcc[i]
     if hg > 0.0 and sim.grip_implicit and ok:
-        grip_stage(kd, w, ball_on, hg, y, dydt)
+        call(grip_stage, (kd, w, ball_on, hg, y, dydt))
     if wobble:
         wobble_stage_rates(kd, hg, w.gz[4], dydt)
     return ok
@@ -262,7 +264,7 @@ def release_g(kd, sim, w, t, y, x0, ball_on):
     """
     set_state(kd, sim, w, t, y)
     if sim.release_rule == RELEASE_LANDING_DISTANCE:
-        free_system(kd, w, x0, ball_on, sim.contact_on)
+        call(free_system, (kd, w, x0, ball_on, sim.contact_on))
         th = w.th[A_UPPER_ARM]
         past = (th - 0.5 * math.pi + math.pi) % (2.0 * math.pi) - math.pi < 0.0
         if not past:
@@ -289,7 +291,7 @@ def _hermite(t0, y0, f0, t1, y1, f1, t, out):
 @njit(cache=True, inline="always")
 def _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces):
     """fastbowl.forces.contact.contact_update (the touchdown/take-off bookkeeping)."""
-    return contact_update(kd, w, x0, inside, pen_prev, xprev, bounces)
+    return call(contact_update, (kd, w, x0, inside, pen_prev, xprev, bounces))
 
 
 @njit(cache=True, inline="always")
@@ -376,7 +378,8 @@ def _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles):
                             acc += tab.ai[st, j] * k[j, nf + a]
                         rw[a] = y[nf + a] + h * acc
             hg = h * tab.ai[st, st]
-        ok = rhs(kd, sim, w, t + tab.c[st] * h, ytmp, x0, ball_on, k[st], hg, muscles) and ok
+        ok = call(rhs, (kd, sim, w, t + tab.c[st] * h, ytmp, x0, ball_on, k[st], hg,
+                        muscles)) and ok
     for i in range(n):
         acc = 0.0
         ea = 0.0
@@ -470,10 +473,10 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
     n_out_max = out_t.shape[0]
 
     # initial contact state and first stage
-    ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)
+    ok = call(rhs, (kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles))
     n_rhs += 1
-    initial_contact(kd, w, x0, inside, pen_prev, xprev)
-    ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles) and ok
+    call(initial_contact, (kd, w, x0, inside, pen_prev, xprev))
+    ok = call(rhs, (kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)) and ok
     n_rhs += 1
     if not ok:
         return DIVERGED_SOLVE, t, n_out, n_rhs, n_steps, n_rej, t_rel
@@ -483,7 +486,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
         _put_x0(out_x0, n_out, x0)
         out_ball[n_out] = ball_on
         n_out += 1
-    g_prev = release_g(kd, sim, w, t, y, x0, ball_on) if sim.release_on else -1.0
+    g_prev = call(release_g, (kd, sim, w, t, y, x0, ball_on)) if sim.release_on else -1.0
     h = min(st.h0, hmax)
     beta = st.beta
     expo1 = 1.0 / (tab.order + 1) - 0.75 * beta
@@ -502,7 +505,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
         if t + h >= t_stop:
             h = t_stop - t
             last = True
-        ok = _step(kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles)
+        ok = call(_step, (kd, sim, w, tab, t, y, h, k, x0, ball_on, ytmp, ynew, err, muscles))
         n_rhs += s - 1
         finite = True
         for i in range(n):
@@ -546,20 +549,20 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
             for i in range(n):
                 k[0, i] = k[s - 1, i]
         else:
-            ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)
+            ok = call(rhs, (kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles))
             n_rhs += 1
             _imex_first_stage(sim, tab, k)
         released_now = False
         if sim.release_on and ball_on:
-            g = release_g(kd, sim, w, t, y, x0, ball_on)
+            g = call(release_g, (kd, sim, w, t, y, x0, ball_on))
             if g_prev < 0.0 and g >= 0.0:
                 # locate the crossing on the Hermite interpolant, then step there exactly
                 lo = t_old
                 hi = t
                 for _ in range(60):
                     mid = 0.5 * (lo + hi)
-                    _hermite(t_old, yprev, fprev, t, y, k[0], mid, yint)
-                    if release_g(kd, sim, w, mid, yint, x0, ball_on) >= 0.0:
+                    call(_hermite, (t_old, yprev, fprev, t, y, k[0], mid, yint))
+                    if call(release_g, (kd, sim, w, mid, yint, x0, ball_on)) >= 0.0:
                         hi = mid
                     else:
                         lo = mid
@@ -569,8 +572,8 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
                 for i in range(n):
                     y[i] = yprev[i]
                     k[0, i] = fprev[i]
-                ok = _step(kd, sim, w, tab, t_old, y, t_ev - t_old, k, x0, ball_on, ytmp, ynew, err,
-                           muscles)
+                ok = call(_step, (kd, sim, w, tab, t_old, y, t_ev - t_old, k, x0, ball_on, ytmp,
+                                  ynew, err, muscles))
                 n_rhs += s - 1
                 t = t_ev
                 for i in range(n):
@@ -580,7 +583,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
         # outputs inside (t_old, t]
         if not released_now:
             while n_out < n_out_max and out_t[n_out] <= t + 1e-15:
-                _hermite(t_old, yprev, fprev, t, y, k[0], out_t[n_out], out_y[n_out])
+                call(_hermite, (t_old, yprev, fprev, t, y, k[0], out_t[n_out], out_y[n_out]))
                 _put_x0(out_x0, n_out, x0)
                 out_ball[n_out] = ball_on
                 n_out += 1
@@ -588,7 +591,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
         # from the FSAL last stage or the new first stage (release_g re-sets the same state);
         # only a located release moved the state since (k[0] is re-evaluated below then)
         if released_now:
-            rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)
+            call(rhs, (kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles))
             n_rhs += 1
         changed = _contact_update(kd, sim, w, x0, inside, pen_prev, xprev, bounces)
         if released_now:
@@ -608,7 +611,7 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
             t_stop = min(t_max, t + after_release)
             changed = True
         if changed or released_now:
-            ok = rhs(kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles)
+            ok = call(rhs, (kd, sim, w, t, y, x0, ball_on, k[0], 0.0, muscles))
             n_rhs += 1
             _imex_first_stage(sim, tab, k)
         if not ok:
@@ -626,3 +629,29 @@ def integrate(kd, sim, w, tab, y0, st, out, scr, muscles):
         if released_now and after_release <= 0.0:
             break
     return status, t, n_out, n_rhs, n_steps, n_rej, t_rel
+
+
+def kernel_types(ft, sim: SimConfig, w, tab: Tableau, st: Settings, out: Outputs, scr: Scratch,
+                 muscles) -> dict:
+    """The argument types each compiled kernel of an integration is called with (integrate's
+    arguments; the others as integrate and the Python callers call them): {dispatcher:
+    argtypes}, for compiling them ahead (fastbowl.simulate.precompile)."""
+    T = typeof
+    f8 = types.float64
+    b1 = types.boolean
+    kd, sc, ww, tb, mus = T(ft), T(sim), T(w), T(tab), T(muscles)
+    y = T(np.zeros(1))
+    ks = {
+        integrate: (kd, sc, ww, tb, y, T(st), T(out), T(scr), mus),
+        rhs: (kd, sc, ww, f8, y, y, b1, y, f8, mus),
+        _step: (kd, sc, ww, tb, f8, y, f8, T(scr.k), y, b1, y, y, y, mus),
+        release_g: (kd, sc, ww, f8, y, y, b1),
+        free_system: (kd, ww, y, b1, b1),
+        grip_stage: (kd, ww, b1, f8, y, y),
+        contact_update: (kd, ww, y, T(scr.inside), y, y, T(scr.bounces)),
+        initial_contact: (kd, ww, y, T(scr.inside), y, y),
+        _hermite: (f8, y, y, f8, y, y, f8, y),
+    }
+    if sim.muscles_on:
+        ks[muscle_torques] = (sc, ww, f8, y, f8)
+    return ks
