@@ -44,7 +44,7 @@ lock:
 # The pipeline on the built-in bowler: its matched delivery (the product of `fastbowl match`),
 # a technique optimisation (chapter 9.2.1) on a demo budget of DEMO_EVALUATIONS simulations --
 # one search, labelled "NOT converged ... fixed budget" in its output and report; the study's
-# default, --evaluations auto, restarts until converged (up to 24000, ~10 min on 2 cores) --,
+# default, --evaluations auto, restarts until converged (up to 40000, ~8.5 min on 2 cores) --,
 # the optimum simulated, and one report comparing them.
 DEMO_EVALUATIONS ?= 2000
 
