@@ -91,15 +91,19 @@ def _rhs(kd, sim, w, y, x0, dy, n, muscles, hg):
         I.rhs(kd, sim, w, 0.01, y, x0, True, dy, hg, muscles)
 
 
-def measure(calls: int, repeats: int) -> dict:
+def _matched():
+    """The matched trial's prepared simulator at its initial state: (simulator, tables, config,
+    work, state, x0, dy scratch, muscles argument)."""
     from fastbowl.simulate.simulator import Simulator
 
     sim = Simulator("felton2014", "torque")
-    kd, cfg, w = sim.observer.ft, sim.config, sim.work
     y = sim.initial_state()
-    x0 = np.full(6, np.nan)
-    dy = np.zeros_like(y)
-    mus = sim.observer.muscles
+    return (sim, sim.observer.ft, sim.config, sim.work, y, np.full(6, np.nan),
+            np.zeros_like(y), sim.observer.muscles)
+
+
+def measure(calls: int, repeats: int) -> dict:
+    sim, kd, cfg, w, y, x0, dy, mus = _matched()
     I.rhs(kd, cfg, w, 0.01, y, x0, True, dy, 0.0, mus)  # w at the state
     grip = cfg._replace(grip_implicit=False) if hasattr(cfg, "grip_implicit") else cfg
     wob = cfg._replace(wobble_implicit=False) if hasattr(cfg, "wobble_implicit") else cfg
@@ -171,7 +175,6 @@ def _side_modules(tree: Path):
 
 def _ab(tree: Path, calls: int, repeats: int) -> dict:
     from fastbowl.simulate import linalg as NL
-    from fastbowl.simulate.simulator import Simulator
 
     bf, bl, bi = _side_modules(tree)
 
@@ -198,12 +201,7 @@ def _ab(tree: Path, calls: int, repeats: int) -> dict:
                 integ.rhs(kd, sim, w, 0.01, y, x0, True, dy, 0.0, mus)
         return kin, fs, fss, rhs
 
-    sim = Simulator("felton2014", "torque")
-    kd, cfg, w = sim.observer.ft, sim.config, sim.work
-    y = sim.initial_state()
-    x0 = np.full(6, np.nan)
-    dy = np.zeros_like(y)
-    mus = sim.observer.muscles
+    _, kd, cfg, w, y, x0, dy, mus = _matched()
     nf = cfg.free.shape[0]
     trees = {"baseline": loops(bf, bl.envelope_cholesky_solve, bi),
              "this": loops(FR, NL.envelope_cholesky_solve, I)}
