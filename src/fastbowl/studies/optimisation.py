@@ -123,11 +123,11 @@ METHOD_OPTIONS = {"cmaes": {"sigma0": 0.02, "constraints": "al",
 #: --evaluations auto (the default): restarts until converged (fastbowl.optimise.restarts), each
 #: restart a ``RESTARTS[study]``-th of the ceiling (equal budgets: a diagonal CMA-ES restart of
 #: the technique study flattens by about 8,000-10,000 evaluations, and restarts end in local
-#: optima up to ~0.1 m/s apart, so several flattened restarts, not ever longer ones, are what
-#: lets the best two agree; docs/optimise-studies.md). Ceilings: 10 min on 2 cores (configuration
-#: 15) at the measured 27 ms of CPU per technique evaluation (21,000 evaluations, 575 s CPU with
-#: --workers 2) = 40,000 evaluations; configuration 60,000; runup 6,000 per speed (36,000 for
-#: the six speeds).
+#: optima up to 0.4 m/s apart (eight restarts: 38.06-38.48 m/s), so several flattened restarts,
+#: not ever longer ones, are what lets the best two agree; docs/optimise-studies.md). Ceilings:
+#: 10 min on 2 cores (configuration 15) at the measured 25-27 ms of CPU per evaluation with
+#: --workers 2 (technique: 20,000 evaluations in 507 s CPU) = 40,000 evaluations; configuration
+#: 60,000; runup 6,000 per speed (36,000 for the six speeds).
 CONVERGENCE_TOLERANCE_MPS = 0.05
 CEILINGS = {"technique": 40000, "configuration": 60000, "strength": 40000, "runup": 6000}
 RESTARTS = {"technique": 4, "configuration": 4, "strength": 4, "runup": 3}
