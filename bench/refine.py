@@ -29,7 +29,6 @@ import numpy as np
 from scipy.optimize import minimize as sp_minimize
 
 from fastbowl.optimise.evaluate import ProcessEvaluator
-from fastbowl.simulate import Simulator
 from fastbowl.studies import optimisation as O
 
 
@@ -43,12 +42,8 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out")
     a = ap.parse_args(argv)
-    d_dir = Path(a.study_dir)
-    study = json.loads((d_dir / "study.json").read_text())
-    cons = O.Constraints(**study["constraints"])
-    sim = Simulator(str(d_dir / "bowler.toml"), "torque")
-    table = O.study_table(study["study"], cons)
-    score = O.BallSpeedScore(sim, table, cons)
+    score, table = O.study_score(a.study_dir)
+    sim = score.sim
     lo, hi = table.bounds[:, 0], table.bounds[:, 1]
     u = (table.start(sim) - lo) / (hi - lo)
     n = len(u)
@@ -103,7 +98,8 @@ def main(argv=None):
                 break
         iterations.append({"evaluations": count[0], "objective_mps": cur[0], "radius": delta})
     ev.close()
-    out = {"study_dir": str(d_dir), "study": study["study"], "parameters": n,
+    which = json.loads((Path(a.study_dir) / "study.json").read_text())["study"]
+    out = {"study_dir": str(a.study_dir), "study": which, "parameters": n,
            "h": a.h, "margin_mps": a.margin, "start_objective_mps": start,
            "end_objective_mps": cur[0], "gain_mps": cur[0] - start, "evaluations": count[0],
            "wall_s": time.perf_counter() - t0, "load_1min": load0,

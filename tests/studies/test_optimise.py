@@ -17,8 +17,8 @@ from fastbowl.studies import optimisation as O
 
 pytestmark = pytest.mark.timeout(900)
 
-# --evaluations auto with a tiny ceiling: restarts of 16 evaluations each (a quarter of it)
-SEARCH = dict(method="cmaes", seed=3, max_evaluations="auto", ceiling=64, workers=1,
+# --evaluations auto with a tiny ceiling: restarts of 16 evaluations each (a sixth of it)
+SEARCH = dict(method="cmaes", seed=3, max_evaluations="auto", ceiling=96, workers=1,
               scheduler=None, checkpoint=None, resume=False)
 FIXED = dict(SEARCH, max_evaluations=17, ceiling=None)
 KEYS = ("study", "baseline_ball_speed_mps", "optimised_ball_speed_mps", "improvement_percent",
@@ -43,7 +43,7 @@ def test_technique_auto_records_its_restarts_without_penalties(technique):
     assert a["optimised_ball_speed_mps"] >= a["baseline_ball_speed_mps"]
     assert a["penalties_incurred"] is False and a["constraint_violations"] == {}
     conv = a["convergence"]
-    assert a["evaluations"] == sum(r["evaluations"] for r in conv["restarts"]) <= 64
+    assert a["evaluations"] == sum(r["evaluations"] for r in conv["restarts"]) <= 96
     assert [r["evaluations"] for r in conv["restarts"]][:2] == [16, 16]
     assert conv["restarts"][0]["seed"] == SEARCH["seed"]
     assert isinstance(conv["converged"], bool) and "0.05" in conv["criterion"]
@@ -232,3 +232,31 @@ def test_auto_checkpoint_history_and_bad_ceiling(tmp_path, capsys):
     assert main(["optimise", "technique", "--evaluations", "17", "--ceiling", "100",
                  "--out", str(tmp_path / "b")]) == 2
     assert "--ceiling" in capsys.readouterr().err and not (tmp_path / "b").exists()
+
+
+def test_runup_speeds_continue_from_the_nearest_optimum(tmp_path):
+    """Each run-up speed starts from the optimum of the speed nearest it already searched (the
+    starting bowler at its own COM speed first), so the speeds far from the start do not begin
+    from activations tuned to another run-up."""
+    s = FIXED
+    O.run_study("configuration", tmp_path / "c", search=s, progress=False)
+    vx0 = Simulator(str(tmp_path / "c" / "bowler.toml"), "torque").bowler["initial"]["com_velocity"][0]
+    speeds = (round(vx0 - 0.3, 2), round(vx0 + 0.2, 2), round(vx0 + 0.7, 2))
+    ru = O.run_study("runup", tmp_path / "r", search=s, from_dir=tmp_path / "c", speeds=speeds,
+                     progress=False)
+    got = {v["com_vx_mps"]: v["started_from_com_vx_mps"] for v in ru["convergence"]["speeds"]}
+    assert got[speeds[0]] == pytest.approx(vx0) and got[speeds[1]] == pytest.approx(vx0)
+    assert got[speeds[2]] == speeds[1]
+    assert [v["com_vx_mps"] for v in ru["speeds"]] == list(speeds)
+
+
+def test_study_score_scores_the_written_optimum(technique):
+    """O.study_score(folder): the study's own score and table on its written optimum (what
+    bench/refine.py and bench/cap_kinks.py start from) -- scoring its start gives the reported
+    ball speed and no penalty."""
+    d, a, _ = technique
+    score, table = O.study_score(d / "a")
+    assert len(table) == a["parameters"]
+    f, comp = score(table.start(score.sim))
+    assert comp["ball_speed_mps"] == pytest.approx(a["optimised_ball_speed_mps"], abs=1e-9)
+    assert comp["penalty_mps"] == 0.0 and -f == pytest.approx(comp["ball_speed_mps"], abs=1e-9)

@@ -19,10 +19,11 @@ def register(sub) -> None:
                     "(x1.05 maximal torques, from a configuration optimum), runup (activations "
                     "per COM speed at FFC, from a configuration optimum). Writes OUT/study.json "
                     "and OUT/bowler.toml. --evaluations auto (the default): independent "
-                    "restarts of equal budgets (a quarter of the ceiling; runup a third) until "
+                    "restarts of equal budgets (a sixth of the ceiling; strength a quarter, "
+                    "runup a third) until "
                     "the best two agree within 0.05 m/s and the last doubling of the budget "
                     "gained less than 0.05 m/s, within a ceiling of evaluations (per speed for "
-                    "runup): technique 40000, configuration 60000, strength 40000, runup 6000; "
+                    "runup): technique 60000, configuration 90000, strength 40000, runup 6000; "
                     "--evaluations N: one run of N. Reference docs/optimise-studies.md.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("study", metavar="STUDY", choices=("technique", "configuration", "strength", "runup"),

@@ -31,6 +31,7 @@ maximum (6.2.2). Reference: docs/optimise-studies.md.
 
 from __future__ import annotations
 
+import json
 import math
 import tempfile
 import time
@@ -121,16 +122,18 @@ METHOD_OPTIONS = {"cmaes": {"sigma0": 0.02, "constraints": "al",
                              "cma_options": {"CMA_diagonal": True}},
                    "ga": {}, "sa": {}}
 #: --evaluations auto (the default): restarts until converged (fastbowl.optimise.restarts), each
-#: restart a ``RESTARTS[study]``-th of the ceiling (equal budgets: a diagonal CMA-ES restart of
-#: the technique study flattens by about 8,000-10,000 evaluations, and restarts end in local
-#: optima up to 0.4 m/s apart (eight restarts: 38.06-38.48 m/s), so several flattened restarts,
-#: not ever longer ones, are what lets the best two agree; docs/optimise-studies.md). Ceilings:
-#: 10 min on 2 cores (configuration 15) at the measured 25-27 ms of CPU per evaluation with
-#: --workers 2 (technique: 20,000 evaluations in 507 s CPU) = 40,000 evaluations; configuration
-#: 60,000; runup 6,000 per speed (36,000 for the six speeds).
+#: restart a ``RESTARTS[study]``-th of the ceiling. Equal budgets: a diagonal CMA-ES restart of
+#: the technique study has nearly flattened by 10,000 evaluations (a further 5,000 from its end
+#: with a step of 0.003 gain 0.01-0.08 m/s), and restarts end in local optima up to 0.45 m/s
+#: apart (eleven restarts of seeds 11 and 12: 38.06-38.49 m/s; the best basin, ~38.48 m/s, in
+#: two of them), so more flattened restarts, not longer ones, are what lets the best two agree
+#: (docs/optimise-studies.md). Six restarts: seed 12 found its second optimum in the best basin
+#: at the sixth. Ceilings: technique 60,000 evaluations (~10 min on 2 idle cores: a restart of
+#: 10,000 took 102-140 s with --workers 2, 17-19 ms of CPU per evaluation); configuration
+#: 90,000 (~15 min: 138-152 s per restart of 15,000); strength 40,000; runup 6,000 per speed.
 CONVERGENCE_TOLERANCE_MPS = 0.05
-CEILINGS = {"technique": 40000, "configuration": 60000, "strength": 40000, "runup": 6000}
-RESTARTS = {"technique": 4, "configuration": 4, "strength": 4, "runup": 3}
+CEILINGS = {"technique": 60000, "configuration": 90000, "strength": 40000, "runup": 6000}
+RESTARTS = {"technique": 6, "configuration": 6, "strength": 4, "runup": 3}
 #: converged only after at least three restarts: two restarts of the technique study agreed by
 #: chance (seed 11: 38.331, 38.316 m/s; seed 12: 38.057, 38.072 m/s) while a third found 38.134
 #: and 38.479 m/s (docs/optimise-studies.md)
@@ -285,6 +288,18 @@ class BallSpeedScore:
         comp["al_constraints"] = [v if math.isfinite(v) else (-1e6 if v < 0 else 1e6)
                                   for v in self.constraint_values(q)]
         return -(speed + total), comp
+
+
+def study_score(study_dir) -> tuple["BallSpeedScore", ParameterTable]:
+    """The score and parameter table of a written study (a technique or configuration folder:
+    its study.json and bowler.toml), on the study's optimum: ``table.start(score.sim)`` is the
+    optimum, with the study's own constraints."""
+    d = Path(study_dir)
+    study = json.loads((d / "study.json").read_text())
+    cons = Constraints(**study["constraints"])
+    sim = Simulator(str(d / "bowler.toml"), "torque")
+    table = study_table(study["study"], cons)
+    return BallSpeedScore(sim, table, cons), table
 
 
 # ---- measured features ------------------------------------------------------------------------
@@ -584,10 +599,18 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
         else:
             runs = []
             vx0 = float(sim.bowler["initial"]["com_velocity"][0])
-            for v in speeds:
+            # continuation: the speeds nearest the starting bowler's own first, each searched
+            # from the optimum of the nearest speed already done (the starting bowler itself
+            # at its own speed), not from the starting bowler's activations at every speed
+            starts = {vx0: base_file}
+            started_from = {}
+            for v in sorted(speeds, key=lambda s: (abs(s - vx0), s)):
                 tag = f"vx{v:.2f}"
-                f = _write_fixed(base_file, work / f"{tag}.toml", com_vx_table(), [v - vx0],
-                                 f"fastbowl optimise runup: COM vx at FFC {v} m/s (9.4)")
+                near = min(starts, key=lambda s: (abs(s - v), s))
+                started_from[v] = near
+                f = _write_fixed(starts[near], work / f"{tag}.toml", com_vx_table(), [v - near],
+                                 f"fastbowl optimise runup: COM vx at FFC {v} m/s (9.4), "
+                                 f"activations of the {near:.2f} m/s optimum")
                 s_v = Simulator(str(f), "torque")
                 sc_v = BallSpeedScore(s_v, table, cons)
                 ck = checkpoint_for(search.get("checkpoint"), tag)
@@ -599,6 +622,15 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
                         s_search = dict(search, resume=False)   # a speed not reached before
                 res, conv = search_study(sc_v, table, s_search, progress, ck, study)
                 runs.append((v, s_v, sc_v, res, conv))
+                # this speed's optimum (its start where the search found nothing better) is
+                # where the next speeds out start
+                x_v = np.asarray(res.x, float)
+                x_s = table.start(s_v)
+                if sc_v(x_s)[0] < sc_v(x_v)[0]:
+                    x_v = x_s
+                starts[v] = write_bowler(s_v.bowler, table, x_v, s_v, work / f"{tag}-optimum.toml",
+                                         f"fastbowl optimise runup: the {v} m/s optimum")
+            runs.sort(key=lambda run: run[0])
         per_run = []
         for v, s_v, sc_v, res, conv in runs:
             x = np.asarray(res.x, float)
@@ -618,7 +650,9 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
         if study == "runup":
             # the answer is the whole curve: converged when every speed converged
             convergence["converged"] = all(d["conv"]["converged"] for d in per_run)
-            convergence["speeds"] = [{"com_vx_mps": d["v"], "converged": d["conv"]["converged"],
+            convergence["speeds"] = [{"com_vx_mps": d["v"],
+                                      "started_from_com_vx_mps": started_from[d["v"]],
+                                      "converged": d["conv"]["converged"],
                                       "spread_mps": d["conv"]["spread_mps"],
                                       "restarts": d["conv"]["restarts"]} for d in per_run]
         method = search["method"]
