@@ -18,7 +18,8 @@ d   the stand-ins varied within their documented uncertainty, one bowler each: t
     +-5 deg is fastbowl's choice). A varied bowler is a different matched bowler: its own run
     sets its baseline, landing distance and caps.
 e   the built-in bowler re-matched with another seed (`--rematched BOWLER`: the bowler.toml of
-    `fastbowl match --seed S`; without it the row is listed as not run).
+    `fastbowl match --seed S`; default bench/data/felton2014-rematched-seed2.toml, whose header
+    gives the command that made it).
 
 Each row records the baseline and optimum ball speed, the gain, penalties, whether the search
 converged and the `technique.thesis_claims` (feature, change, agrees). Results are kept per row
@@ -38,6 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
+#: row e's bowler: the built-in bowler re-matched with seed 2 (its header gives the command)
+REMATCHED = Path(__file__).resolve().parent / "data" / "felton2014-rematched-seed2.toml"
 ROWS = ("a", "b", "c", "d:trunk+", "d:trunk-", "d:knee+", "d:knee-", "e")
 LABELS = {
     "a": "(a) the thesis's constraints",
@@ -184,7 +187,8 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--work", default=None, help="folder keeping each row's result (resume)")
-    ap.add_argument("--rematched", default=None, help="row e: a bowler re-matched with another seed")
+    ap.add_argument("--rematched", default=str(REMATCHED),
+                    help="row e: a bowler re-matched with another seed")
     ap.add_argument("--out", default=None)
     ap.add_argument("--markdown", default=None)
     a = ap.parse_args(argv)

@@ -125,7 +125,7 @@ METHOD_OPTIONS = {"cmaes": {"sigma0": 0.02, "constraints": "al",
 #: restart a ``RESTARTS[study]``-th of the ceiling. Equal budgets: a diagonal CMA-ES restart of
 #: the technique study has nearly flattened by 10,000 evaluations (a further 5,000 from its end
 #: with a step of 0.003 gain 0.01-0.08 m/s), and restarts end in local optima up to 0.45 m/s
-#: apart (eleven restarts of seeds 11 and 12: 38.06-38.49 m/s; the best basin, ~38.48 m/s, in
+#: apart (ten restarts of seeds 11 and 12: 38.06-38.49 m/s; the best basin, ~38.48 m/s, in
 #: two of them), so more flattened restarts, not longer ones, are what lets the best two agree
 #: (docs/optimise-studies.md). Six restarts: seed 12 found its second optimum in the best basin
 #: at the sixth. Ceilings: technique 60,000 evaluations (~10 min on 2 idle cores: a restart of
