@@ -592,12 +592,26 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
         b_obj, b_per, b_run = base_score.evaluate(x_base, observe="full")
         baseline = {"ball_speed_mps": float(b_run.summary["ball_release_speed_mps"]),
                     "objective_mps": b_obj, "penalties": {k: v for k, v in b_per.items() if v}}
+        def settle(v, s_v, sc_v, res, conv) -> dict:
+            """One run's optimum: the search's best or, where that is not better, its start
+            (CMA-ES does not score its mean: on a short budget the search may find nothing
+            better than where it began)."""
+            x = np.asarray(res.x, float)
+            obj, per, r = sc_v.evaluate(x, observe="full")
+            x_s = table.start(s_v)
+            obj_s, per_s, r_s = sc_v.evaluate(x_s, observe="full")
+            kept = obj_s > obj
+            if kept:
+                x, obj, per, r = x_s, obj_s, per_s, r_s
+            return dict(v=v, sim=s_v, score=sc_v, res=res, x=x, obj=obj, per=per, run=r,
+                        start_kept=bool(kept), conv=conv)
+
         if study != "runup":
             res, conv = search_study(score, table, search, progress, search.get("checkpoint"),
                                      study)
-            runs = [(None, sim, score, res, conv)]
+            per_run = [settle(None, sim, score, res, conv)]
         else:
-            runs = []
+            per_run = []
             vx0 = float(sim.bowler["initial"]["com_velocity"][0])
             # continuation: the speeds nearest the starting bowler's own first, each searched
             # from the optimum of the nearest speed already done (the starting bowler itself
@@ -615,35 +629,19 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
                 sc_v = BallSpeedScore(s_v, table, cons)
                 ck = checkpoint_for(search.get("checkpoint"), tag)
                 s_search = search
-                if runs and search.get("resume") and ck is not None:
+                if per_run and search.get("resume") and ck is not None:
                     first = ck if search.get("max_evaluations") not in (None, AUTO) \
                         else checkpoint_for(ck, "r1")
                     if not Path(first).exists():
                         s_search = dict(search, resume=False)   # a speed not reached before
                 res, conv = search_study(sc_v, table, s_search, progress, ck, study)
-                runs.append((v, s_v, sc_v, res, conv))
-                # this speed's optimum (its start where the search found nothing better) is
-                # where the next speeds out start
-                x_v = np.asarray(res.x, float)
-                x_s = table.start(s_v)
-                if sc_v(x_s)[0] < sc_v(x_v)[0]:
-                    x_v = x_s
-                starts[v] = write_bowler(s_v.bowler, table, x_v, s_v, work / f"{tag}-optimum.toml",
+                d = settle(v, s_v, sc_v, res, conv)
+                per_run.append(d)
+                # this speed's optimum is where the next speeds out start
+                starts[v] = write_bowler(s_v.bowler, table, d["x"], s_v,
+                                         work / f"{tag}-optimum.toml",
                                          f"fastbowl optimise runup: the {v} m/s optimum")
-            runs.sort(key=lambda run: run[0])
-        per_run = []
-        for v, s_v, sc_v, res, conv in runs:
-            x = np.asarray(res.x, float)
-            obj, per, r = sc_v.evaluate(x, observe="full")
-            # the start is a candidate too (CMA-ES does not score its mean): on a short budget
-            # the search may find nothing better than where it began
-            x_s = table.start(s_v)
-            obj_s, per_s, r_s = sc_v.evaluate(x_s, observe="full")
-            kept = obj_s > obj
-            if kept:
-                x, obj, per, r = x_s, obj_s, per_s, r_s
-            per_run.append(dict(v=v, sim=s_v, score=sc_v, res=res, x=x, obj=obj, per=per, run=r,
-                                start_kept=bool(kept), conv=conv))
+            per_run.sort(key=lambda d: d["v"])
         best = max(per_run, key=lambda d: d["obj"])
         nfev = int(sum(r["evaluations"] for d in per_run for r in d["conv"]["restarts"]))
         convergence = dict(best["conv"])
