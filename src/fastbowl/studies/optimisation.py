@@ -124,7 +124,7 @@ METHOD_OPTIONS = {"cmaes": {"sigma0": 0.02, "constraints": "al",
 #: --evaluations auto (the default): restarts until converged (fastbowl.optimise.restarts), each
 #: restart a ``RESTARTS[study]``-th of the ceiling. Equal budgets: a diagonal CMA-ES restart of
 #: the technique study has nearly flattened by 10,000 evaluations (a further 5,000 from its end
-#: with a step of 0.003 gain 0.01-0.08 m/s), and restarts end in local optima up to 0.45 m/s
+#: with a step of 0.003 gain 0.01-0.08 m/s), and restarts end in local optima up to 0.43 m/s
 #: apart (ten restarts of seeds 11 and 12: 38.06-38.49 m/s; the best basin, ~38.48 m/s, in
 #: two of them), so more flattened restarts, not longer ones, are what lets the best two agree
 #: (docs/optimise-studies.md). Six restarts: seed 12 found its second optimum in the best basin
@@ -592,6 +592,7 @@ def run_study(study: str, out, *, bowler="felton2014", search: dict, from_dir=No
         b_obj, b_per, b_run = base_score.evaluate(x_base, observe="full")
         baseline = {"ball_speed_mps": float(b_run.summary["ball_release_speed_mps"]),
                     "objective_mps": b_obj, "penalties": {k: v for k, v in b_per.items() if v}}
+
         def settle(v, s_v, sc_v, res, conv) -> dict:
             """One run's optimum: the search's best or, where that is not better, its start
             (CMA-ES does not score its mean: on a short budget the search may find nothing
